@@ -13,7 +13,9 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use upright_sim::config::{parse_reducer, Config, DEFAULT_TOML};
 use upright_sim::figures::{plot_run, Trace};
-use upright_sim::{run, ControllerKind, EstimatorKind, PlantKind, RunResult, Scenario, SensorKind};
+use upright_sim::{
+    run_chair, ControllerKind, EstimatorKind, PlantKind, RunResult, Scenario, SensorKind,
+};
 
 /// `println!` that returns the error instead of panicking (e.g. on a closed pipe: `| head`).
 macro_rules! outln {
@@ -85,6 +87,90 @@ enum FilterArg {
 enum SensorArg {
     Ideal,
     Noisy,
+    /// As on the chair: LPR510AL gyro with bias drift, MMA7361L accelerometer, 10-bit ADC,
+    /// wheel encoders for z and ż, and the force turned into a PWM duty (needs an estimator).
+    Chair,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum FloorArg {
+    Ideal,
+    Carpet,
+    Cement,
+    Tile,
+}
+
+fn floor_preset(f: FloorArg) -> upright_plant::FloorPreset {
+    use upright_plant::FloorPreset as P;
+    match f {
+        FloorArg::Ideal => P::Ideal,
+        FloorArg::Carpet => P::Carpet,
+        FloorArg::Cement => P::Cement,
+        FloorArg::Tile => P::Tile,
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum OnOff {
+    On,
+    Off,
+}
+
+/// `TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]]`: a push on the chair (default height: the
+/// seat, 50 ms).
+fn parse_push(text: &str) -> std::result::Result<upright_sim::chair::Push, String> {
+    let fields = parse_fields(text, 2, 4, "TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]]")?;
+    let mut push = upright_sim::chair::Push::at_seat(fields[0], fields[1]);
+    if let Some(&h) = fields.get(2) {
+        push.height_m = h;
+    }
+    if let Some(&d) = fields.get(3) {
+        if d <= 0.0 {
+            return Err(format!("the push duration must be > 0 s, got {d}"));
+        }
+        push.duration_s = d;
+    }
+    if push.time_s < 0.0 {
+        return Err(format!("the push time must be >= 0 s, got {}", push.time_s));
+    }
+    Ok(push)
+}
+
+/// `START_S:OFFSET_M[:RAMP_S]`: the user's centre of gravity moves forward by `OFFSET_M`.
+fn parse_lean(text: &str) -> std::result::Result<upright_sim::chair::Lean, String> {
+    let fields = parse_fields(text, 2, 3, "START_S:OFFSET_M[:RAMP_S]")?;
+    let ramp_s = fields.get(2).copied().unwrap_or(0.0);
+    if fields[0] < 0.0 || ramp_s < 0.0 {
+        return Err("the lean's start and ramp must be >= 0 s".into());
+    }
+    Ok(upright_sim::chair::Lean {
+        start_s: fields[0],
+        ramp_s,
+        offset_m: fields[1],
+    })
+}
+
+fn parse_fields(
+    text: &str,
+    min: usize,
+    max: usize,
+    form: &str,
+) -> std::result::Result<Vec<f64>, String> {
+    let fields: Vec<&str> = text.split(':').collect();
+    if fields.len() < min || fields.len() > max {
+        return Err(format!("expected {form}, got \"{text}\""));
+    }
+    fields
+        .iter()
+        .enumerate()
+        .map(|(i, f)| match f.trim().parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => Err(format!(
+                "field {} of \"{text}\" is not a finite number (expected {form})",
+                i + 1
+            )),
+        })
+        .collect()
 }
 
 #[derive(clap::Args)]
@@ -113,6 +199,25 @@ struct SimulateArgs {
     /// Seed of the sensor noise.
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// The chair as built: the floor under it (default: the configuration's `floor.preset`).
+    #[arg(long, value_enum)]
+    floor: Option<FloorArg>,
+    /// The drivetrain (motors, gearboxes, battery). Default: on when any of --floor (other than
+    /// ideal), --payload-kg, --push, --lean or --sensors chair asks for the chair as built,
+    /// else the configuration's `drivetrain.enabled`. Off means an ideal force source.
+    #[arg(long, value_enum)]
+    drivetrain: Option<OnOff>,
+    /// A seated user (kg, ISO 7176-11 centre of gravity; default: `user.mass_kg`).
+    #[arg(long)]
+    payload_kg: Option<f64>,
+    /// A push: TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]] (height above the axle, default the
+    /// seat; 50 ms); positive pushes towards +z. Repeat for several.
+    #[arg(long, value_parser = parse_push, allow_hyphen_values = true)]
+    push: Vec<upright_sim::chair::Push>,
+    /// The user leans: START_S:OFFSET_M[:RAMP_S], their centre of gravity moving forward by
+    /// OFFSET_M (needs a payload).
+    #[arg(long, value_parser = parse_lean, allow_hyphen_values = true)]
+    lean: Option<upright_sim::chair::Lean>,
     /// Write the time series as CSV (with several controllers, `-<controller>` is added to the name).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -151,6 +256,12 @@ struct FloorsArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Controllers, comma-separated (default: type1,type2,lqr,upright).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    controllers: Option<Vec<ControllerArg>>,
+    /// Floors, comma-separated (default: carpet,cement,tile).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    floors: Option<Vec<FloorArg>>,
 }
 
 #[derive(Subcommand)]
@@ -311,10 +422,40 @@ fn simulate(config: &Config, args: SimulateArgs) -> Result<()> {
         estimator,
         sensors,
         seed,
+        floor,
+        drivetrain,
+        payload_kg,
+        push,
+        lean,
         csv,
         plot,
         json,
     } = args;
+    if let Some(m) = payload_kg {
+        if !(m.is_finite() && m >= 0.0) {
+            bail!("--payload-kg must be a finite mass >= 0, got {m}");
+        }
+    }
+    // Asking for any part of the chair as built means the chair as built, motors included:
+    // an ideal force source on a real floor is a different machine (it can out-push traction).
+    let as_built = floor.is_some_and(|f| f != FloorArg::Ideal)
+        || payload_kg.is_some()
+        || !push.is_empty()
+        || lean.is_some()
+        || matches!(sensors, SensorArg::Chair);
+    let drivetrain = match drivetrain {
+        Some(d) => Some(matches!(d, OnOff::On)),
+        None if as_built => Some(true),
+        None => None,
+    };
+    let chair = upright_sim::scenario::ChairScenario {
+        floor: floor.map(floor_preset),
+        drivetrain,
+        payload_kg,
+        pushes: push,
+        lean,
+        floor_seed: None,
+    };
     if controllers.is_empty() {
         bail!("--controller: give at least one of type1, type2, lqr, none");
     }
@@ -344,14 +485,15 @@ fn simulate(config: &Config, args: SimulateArgs) -> Result<()> {
             sensors: match sensors {
                 SensorArg::Ideal => SensorKind::Ideal,
                 SensorArg::Noisy => SensorKind::Noisy,
+                SensorArg::Chair => SensorKind::Chair,
             },
             theta0_rad: theta0_deg.to_radians(),
             duration_s,
             seed,
             stop_at_fall: true,
         };
-        let result =
-            run(config, &scenario).with_context(|| format!("simulating {}", kind.name()))?;
+        let result = run_chair(config, &scenario, &chair)
+            .with_context(|| format!("simulating {}", kind.name()))?;
         results.push((kind, result));
     }
     if let Some(path) = &csv {
@@ -755,6 +897,18 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
     }
     o.seed = args.seed;
     o.threads = args.threads;
+    if let Some(c) = args.controllers {
+        if c.is_empty() || c.contains(&ControllerArg::None) {
+            bail!("--controllers: give one or more of type1, type2, lqr, upright");
+        }
+        o.controllers = c.into_iter().map(controller_kind).collect();
+    }
+    if let Some(f) = args.floors {
+        if f.is_empty() || f.contains(&FloorArg::Ideal) {
+            bail!("--floors: give one or more of carpet, cement, tile");
+        }
+        o.floors = f.into_iter().map(floor_preset).collect();
+    }
     let total = o.trials * (o.floors.len() * o.controllers.len() * o.payloads_kg.len()) as u64;
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
@@ -772,8 +926,7 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
     } else {
         out!("{}", fl::table(&report));
         outln!(
-            "{:.1} s wall on {} threads, {:.0} simulated s ({:.0} simulated s per s); \
-             the improved controller `upright` is not built yet and was skipped",
+            "{:.1} s wall on {} threads, {:.0} simulated s ({:.0} simulated s per s)",
             report.wall_s,
             report.threads,
             report.simulated_s,

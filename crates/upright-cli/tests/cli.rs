@@ -981,3 +981,115 @@ fn floors_rejects_bad_arguments_with_a_message() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("payload"));
 }
+
+/// `simulate` with the chair-as-built options: the improved design survives the 20 N·s
+/// seat push on tile with the heaviest ISO dummy, and cannot survive a push whose momentum
+/// alone outruns the drivetrain: 400 N·s on the 41 + 100 kg chair is ≈ 2.8 m/s, beyond the
+/// motors' 1.93 m/s free speed at the wheels, so the wheels cannot stay under the body.
+#[test]
+fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
+    let run = |push: &str| {
+        json(&ok(&[
+            "simulate",
+            "--controller",
+            "upright",
+            "--estimator",
+            "upright",
+            "--sensors",
+            "chair",
+            "--floor",
+            "tile",
+            "--payload-kg",
+            "100",
+            "--push",
+            push,
+            "--theta0-deg",
+            "0",
+            "--duration-s",
+            "8",
+            "--json",
+        ]))
+    };
+    let survived = run("2:20");
+    assert!(survived["time_to_fall_s"].is_null(), "{survived}");
+    let fell = run("2:400");
+    let t = fell["time_to_fall_s"].as_f64().expect("a fall");
+    assert!(t > 2.0 && t < 8.0, "{fell}");
+    // A push at shoulder height with an explicit pulse length, and a lean, parse and run.
+    let v = json(&ok(&[
+        "simulate",
+        "--controller",
+        "upright",
+        "--estimator",
+        "upright",
+        "--sensors",
+        "chair",
+        "--payload-kg",
+        "75",
+        "--push",
+        "1:-10:1.0:0.2",
+        "--lean",
+        "2:0.05:1",
+        "--theta0-deg",
+        "0",
+        "--duration-s",
+        "5",
+        "--json",
+    ]));
+    assert!(v["time_to_fall_s"].is_null(), "{v}");
+}
+
+#[test]
+fn simulate_rejects_malformed_pushes_and_leans_naming_the_form() {
+    for (flag, value, needle) in [
+        ("--push", "5", "TIME_S:IMPULSE_N_S"),
+        ("--push", "5:x", "field 2"),
+        ("--push", "1:2:3:0", "duration"),
+        ("--push", "-1:20", "time"),
+        ("--push", "1:nan", "field 2"),
+        ("--lean", "1", "START_S:OFFSET_M"),
+        ("--lean", "1:0.1:-1", "ramp"),
+    ] {
+        let err = fails(&["simulate", flag, value]);
+        assert!(
+            err.contains(flag) && err.contains(needle),
+            "{flag} {value}: {err}"
+        );
+    }
+    let err = fails(&["simulate", "--payload-kg=nan"]);
+    assert!(err.contains("--payload-kg"), "{err}");
+}
+
+#[test]
+fn floors_runs_only_the_requested_controllers_and_floors() {
+    let v = json(&ok(&[
+        "floors",
+        "--quick",
+        "--json",
+        "--controllers",
+        "type2,upright",
+        "--floors",
+        "tile",
+    ]));
+    let rows = v["rows"].as_array().expect("rows");
+    let cells: Vec<(String, String)> = rows
+        .iter()
+        .map(|r| {
+            (
+                r["floor"].as_str().unwrap().to_owned(),
+                r["controller"].as_str().unwrap().to_owned(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        cells,
+        [
+            ("tile".into(), "type2".into()),
+            ("tile".into(), "upright".into())
+        ]
+    );
+    let err = fails(&["floors", "--quick", "--controllers", "none"]);
+    assert!(err.contains("--controllers"), "{err}");
+    let err = fails(&["floors", "--quick", "--floors", "ideal"]);
+    assert!(err.contains("--floors"), "{err}");
+}
