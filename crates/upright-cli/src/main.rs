@@ -610,7 +610,8 @@ fn reproduce(config: &Config, out: &Path, quick: bool, json: bool) -> Result<()>
         );
         return Ok(());
     }
-    outln!("Table 3 — ours beside the paper's (nonlinear plant, true states, no force limit, {duration} s runs)");
+    outln!("Table 3 — ours beside the paper's (nonlinear plant, true states, no force limit, {duration} s runs;");
+    outln!("`upright` is the improved design of issue 6, designed for the chair as built and run here on the paper's plant)");
     outln!("metrics: rise 10→90 % of the way from θ0 to 0; settling = last exit from a 2 % band; overshoot past 0; displacement |z| once |ż| < 1 mm/s");
     outln!("paper cells: 'a / b' = type-1 / type-2; '(one of the pair)' = the other value was lost in extraction\n");
     outln!(
@@ -629,11 +630,7 @@ fn reproduce(config: &Config, out: &Path, quick: bool, json: bool) -> Result<()>
     );
     let paper = study::paper_table3();
     for p in &paper {
-        for kind in [
-            ControllerKind::Type1,
-            ControllerKind::Type2,
-            ControllerKind::Lqr,
-        ] {
+        for kind in study::STUDY_CONTROLLERS {
             let Some(r) = runs
                 .iter()
                 .find(|r| r.controller == kind && r.theta0_deg == p.theta0_deg)

@@ -639,8 +639,8 @@ fn reproduce_quick_writes_table_series_and_figures() {
     );
     let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
     let rows = doc["rows"].as_array().expect("rows");
-    assert_eq!(rows.len(), 6 * 3);
-    for controller in ["type1", "type2", "lqr"] {
+    assert_eq!(rows.len(), 6 * 4);
+    for controller in ["type1", "type2", "lqr", "upright"] {
         for theta0 in [-5.0, -10.0, -15.0, -20.0, -25.0, -30.0] {
             let row = rows
                 .iter()
@@ -657,6 +657,9 @@ fn reproduce_quick_writes_table_series_and_figures() {
                 assert!(row.get(key).is_some(), "{controller} {theta0}: no {key}");
             }
             assert!(row["recovered"].is_boolean());
+            if controller == "upright" {
+                assert_eq!(row["recovered"], true, "the improved design at {theta0}°");
+            }
             assert!(
                 row["peak_force_n"].as_f64().unwrap() < 0.0,
                 "pushing back from a negative angle"
@@ -700,7 +703,7 @@ fn reproduce_quick_writes_table_series_and_figures() {
     }
     let csv = std::fs::read_to_string(dir.join("table3.csv")).unwrap();
     assert!(csv.starts_with("controller,theta0_deg,recovered,rise_time_s,settling_time_s,overshoot_pct,displacement_m,peak_force_n"));
-    assert_eq!(csv.lines().count(), 1 + 18);
+    assert_eq!(csv.lines().count(), 1 + 6 * 4);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
