@@ -264,6 +264,34 @@ struct FloorsArgs {
     floors: Option<Vec<FloorArg>>,
 }
 
+#[derive(clap::Args)]
+struct EnvelopeArgs {
+    /// Print {"rows":[{"controller","payload_kg","max_initial_angle_deg","max_push_n_s"}]}.
+    #[arg(long)]
+    json: bool,
+    /// 5 s runs and coarser resolution (1°, 2 N·s).
+    #[arg(long)]
+    quick: bool,
+    /// Output directory.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Controllers, comma-separated (default: type1,type2,lqr,upright).
+    #[arg(long, value_delimiter = ',', value_enum)]
+    controllers: Option<Vec<ControllerArg>>,
+    /// Payloads (kg), comma-separated (default: 0,25,50,75,100).
+    #[arg(long, value_delimiter = ',')]
+    payload_kg: Option<Vec<f64>>,
+    /// Floor (default: cement).
+    #[arg(long, value_enum)]
+    floor: Option<FloorArg>,
+    /// Seed of the floor profile.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Upper end of the push search (N·s); a result equal to it is censored (shown as ≥).
+    #[arg(long)]
+    max_push_n_s: Option<f64>,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Fuzzy systems from files (.fis, .fcl, .toml): evaluate, convert, export the built-in
@@ -349,17 +377,7 @@ enum Command {
     /// survivable push at the seat, by bisection (chair as built on cement, true states, 10 s
     /// runs; recovered = no fall and back within 2° and 5 °/s). Says whether type-2 tolerates
     /// more than type-1; writes envelope.{json,csv,png,svg} into --out.
-    Envelope {
-        /// Print {"rows":[{"controller","payload_kg","max_initial_angle_deg","max_push_n_s"}]}.
-        #[arg(long)]
-        json: bool,
-        /// 5 s runs and coarser resolution (1°, 2 N·s).
-        #[arg(long)]
-        quick: bool,
-        /// Output directory.
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-    },
+    Envelope(EnvelopeArgs),
     /// Print the complete configuration as TOML (the embedded default, or the --config file).
     Config,
     /// Time each controller variant, a filter step and the closed loop (median ns per call).
@@ -846,23 +864,50 @@ fn bench(config: &Config, json: bool, quick: bool) -> Result<()> {
     Ok(())
 }
 
-fn envelope(config: &Config, json: bool, quick: bool, out: &Path) -> Result<()> {
+fn envelope(config: &Config, args: EnvelopeArgs) -> Result<()> {
     use upright_sim::envelope as env;
-    let options = if quick {
+    let mut options = if args.quick {
         env::EnvelopeOptions::quick()
     } else {
         env::EnvelopeOptions::default()
     };
+    if let Some(c) = args.controllers {
+        if c.is_empty() || c.contains(&ControllerArg::None) {
+            bail!("--controllers: give one or more of type1, type2, lqr, upright");
+        }
+        options.controllers = c.into_iter().map(controller_kind).collect();
+    }
+    if let Some(p) = args.payload_kg {
+        if p.is_empty() || p.iter().any(|m| !(m.is_finite() && *m >= 0.0)) {
+            bail!("--payload-kg must be a list of masses >= 0");
+        }
+        options.payloads_kg = p;
+    }
+    if let Some(f) = args.floor {
+        options.floor = floor_preset(f);
+    }
+    if let Some(seed) = args.seed {
+        options.seed = seed;
+    }
+    if let Some(m) = args.max_push_n_s {
+        if !(m.is_finite() && m > options.tolerance_n_s) {
+            bail!(
+                "--max-push-n-s must be finite and above the resolution ({} N·s)",
+                options.tolerance_n_s
+            );
+        }
+        options.max_push_n_s = m;
+    }
     let rows = env::run_envelope(config, &options)?;
-    env::write_outputs(out, &rows).map_err(anyhow::Error::msg)?;
-    if json {
+    env::write_outputs(&args.out, &rows).map_err(anyhow::Error::msg)?;
+    if args.json {
         outln!(
             "{}",
             serde_json::to_string(&serde_json::json!({ "rows": rows }))?
         );
     } else {
         out!("{}", env::table(&rows, &options));
-        outln!("wrote {}/envelope.{{json,csv,png,svg}}", out.display());
+        outln!("wrote {}/envelope.{{json,csv,png,svg}}", args.out.display());
     }
     Ok(())
 }
@@ -962,7 +1007,7 @@ fn main() -> ExitCode {
             }
             Command::Bench { json, quick } => bench(&config, json, quick),
             Command::Floors(args) => floors(&config, args),
-            Command::Envelope { json, quick, out } => envelope(&config, json, quick, &out),
+            Command::Envelope(args) => envelope(&config, args),
             Command::Reproduce { out, quick, json } => reproduce(&config, &out, quick, json),
             Command::Calibrate {
                 target,

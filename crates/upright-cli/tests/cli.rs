@@ -986,13 +986,13 @@ fn floors_rejects_bad_arguments_with_a_message() {
 }
 
 /// `simulate` with the chair-as-built options: the improved design survives the 20 N·s
-/// seat push on tile with the heaviest ISO dummy, and cannot survive a push whose momentum
-/// alone outruns the drivetrain: 400 N·s on the 41 + 100 kg chair is ≈ 2.8 m/s, beyond the
-/// motors' 1.93 m/s free speed at the wheels, so the wheels cannot stay under the body.
+/// seat push on tile with the heaviest ISO dummy (the drivetrain comes on by itself), and the
+/// same push through an ideal force source on the empty chair out-pushes tile's traction
+/// (its ±700 N limit is above μ m g = 0.55 × 39.4 kg × g ≈ 213 N) and falls.
 #[test]
 fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
-    let run = |push: &str| {
-        json(&ok(&[
+    let run = |push: &str, payload: &str, extra: &[&str]| {
+        let mut args = vec![
             "simulate",
             "--controller",
             "upright",
@@ -1003,7 +1003,7 @@ fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
             "--floor",
             "tile",
             "--payload-kg",
-            "100",
+            payload,
             "--push",
             push,
             "--theta0-deg",
@@ -1011,13 +1011,21 @@ fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
             "--duration-s",
             "8",
             "--json",
-        ]))
+        ];
+        args.extend_from_slice(extra);
+        json(&ok(&args))
     };
-    let survived = run("2:20");
-    assert!(survived["time_to_fall_s"].is_null(), "{survived}");
-    let fell = run("2:400");
-    let t = fell["time_to_fall_s"].as_f64().expect("a fall");
-    assert!(t > 2.0 && t < 8.0, "{fell}");
+    for payload in ["0", "100"] {
+        let survived = run("2:20", payload, &[]);
+        assert!(
+            survived["time_to_fall_s"].is_null(),
+            "{payload} kg: {survived}"
+        );
+    }
+    let slipped = run("2:20", "0", &["--drivetrain", "off"]);
+    let t = slipped["time_to_fall_s"].as_f64().expect("a fall");
+    assert!(t > 2.0 && t < 8.0, "{slipped}");
+    assert!(slipped["peak_force_n"].as_f64().unwrap().abs() > 0.55 * 39.4 * 9.81);
     // A push at shoulder height with an explicit pulse length, and a lean, parse and run.
     let v = json(&ok(&[
         "simulate",
@@ -1095,4 +1103,40 @@ fn floors_runs_only_the_requested_controllers_and_floors() {
     assert!(err.contains("--controllers"), "{err}");
     let err = fails(&["floors", "--quick", "--floors", "ideal"]);
     assert!(err.contains("--floors"), "{err}");
+}
+
+#[test]
+fn envelope_takes_its_conditions_from_the_command_line() {
+    let dir = TempDir::new("envelope");
+    let run = |floor: &str| {
+        json(&ok(&[
+            "envelope",
+            "--quick",
+            "--json",
+            "--controllers",
+            "upright",
+            "--payload-kg",
+            "100",
+            "--floor",
+            floor,
+            "--seed",
+            "3",
+            "--max-push-n-s",
+            "60",
+            "--out",
+            s(&dir.0),
+        ]))
+    };
+    let v = run("tile");
+    let rows = v["rows"].as_array().expect("rows");
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0]["controller"], "upright");
+    assert_eq!(rows[0]["payload_kg"], 100.0);
+    // The heaviest dummy survives the whole (lowered) search range: censored at the limit.
+    assert_eq!(rows[0]["max_push_n_s"], 60.0, "{v}");
+    assert!(dir.path("envelope.png").exists());
+    let err = fails(&["envelope", "--quick", "--max-push-n-s", "0"]);
+    assert!(err.contains("--max-push-n-s"), "{err}");
+    let err = fails(&["envelope", "--quick", "--controllers", "none"]);
+    assert!(err.contains("--controllers"), "{err}");
 }

@@ -78,7 +78,9 @@ impl Default for EnvelopeOptions {
             run_s: 10.0,
             seed: 1,
             max_angle_deg: 59.0,
-            max_push_n_s: 200.0,
+            // Wide enough that only the improved design reaches it (a result at the limit is
+            // censored; the table marks it ≥).
+            max_push_n_s: 400.0,
             tolerance_deg: 0.25,
             tolerance_n_s: 0.5,
         }
@@ -227,8 +229,9 @@ pub fn type2_claim(rows: &[EnvelopeRow]) -> Option<(bool, bool)> {
 /// A text table, with the type-2 verdict.
 pub fn table(rows: &[EnvelopeRow], options: &EnvelopeOptions) -> String {
     let mut s = format!(
-        "envelope on {} (drivetrain, true states), {} s runs; recovered = no fall and final |θ| < {}°, |θ̇| < {}°/s\n",
+        "envelope on {} (drivetrain, true states, floor seed {}), {} s runs; recovered = no fall and final |θ| < {}°, |θ̇| < {}°/s; ≥: at the search limit\n",
         options.floor.name(),
+        options.seed,
         options.run_s,
         RECOVERED_ANGLE_DEG,
         RECOVERED_RATE_DEG_S
@@ -237,10 +240,22 @@ pub fn table(rows: &[EnvelopeRow], options: &EnvelopeOptions) -> String {
         "{:<10} {:>10} {:>20} {:>16}\n",
         "controller", "payload kg", "max initial angle °", "max push N·s"
     );
+    let at_limit = |value: f64, limit: f64| if value >= limit { "≥" } else { "" };
     for r in rows {
         s += &format!(
-            "{:<10} {:>10.0} {:>20.2} {:>16.1}\n",
-            r.controller, r.payload_kg, r.max_initial_angle_deg, r.max_push_n_s
+            "{:<10} {:>10.0} {:>20} {:>16}\n",
+            r.controller,
+            r.payload_kg,
+            format!(
+                "{}{:.2}",
+                at_limit(r.max_initial_angle_deg, options.max_angle_deg),
+                r.max_initial_angle_deg
+            ),
+            format!(
+                "{}{:.1}",
+                at_limit(r.max_push_n_s, options.max_push_n_s),
+                r.max_push_n_s
+            )
         );
     }
     s += &match type2_claim(rows) {
