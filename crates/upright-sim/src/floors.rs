@@ -25,58 +25,63 @@
 //! improved design `upright` (issue 6 item 7) with its acceleration-compensated
 //! bias-estimating filter.
 //!
-//! # Calibration (issue 6 item 6)
+//! # The paper's floor ordering (issue 6 item 6): not reproduced, and why
 //!
 //! Only physical parameters within published ranges may be calibrated, never a controller
-//! parameter per floor. **Status: the required ordering is not achieved.** Search done (seed 1,
-//! 2 trials × 120 s per cell, no payload, floors at their `upright_plant::floor` presets):
-//! the gyro bias random walk of [`crate::sensors::ChairSensors::as_built`] over
-//! {0.02, 0.1, 0.3} (°/s)/√s, initial bias 0.5 °/s RMS, accelerometer bias 10 mg RMS.
+//! parameter per floor. With the paper's controllers and one-state filter the chair as built
+//! does **not** order the floors carpet > cement > tile, and the model says why:
 //!
-//! - 0.02 and 0.1 (°/s)/√s (0.25–1.1 °/s of wander in 2 min, i.e. 5–22 °C through the
-//!   LPR510AL's 0.05 (°/s)/°C tempco — plausible): **no falls** on any floor with any
-//!   controller. The fuzzy controllers' displacement loop saturates, so the chair drifts away at
-//!   a steady 0.3–1.5 m/s (25–90 m in 2 min) with 1–3° of estimate error; LQR holds within 2 m.
-//! - 0.3 (°/s)/√s (≈ 66 °C equivalent: implausible): falls at 36–58 s, the runaway reaching the
-//!   drivetrain's ≈ 2.5 m/s limit — and identical on all three floors.
+//! 1. **The paper's controllers roll away, and rolling resistance makes them roll faster.**
+//!    Their displacement FLS feeds back the wheel's speed only (ΔZ = z(k) − z(k−1) and Ż) with
+//!    the sign of the motion, as a balancing controller must, and no position. At a steady
+//!    speed nothing accelerates, so the axle force balances the floor: `U_θ(θ̂) + U_Z(v) =
+//!    F_rr sgn v`, with `θ̂ = θ + e` (e the estimate's error, θ ≈ 0). Standing still is then
+//!    unstable on any floor with rolling resistance: with true states (e = 0) on carpet the
+//!    chair settles at the speed `v*` where `U_Z(v*) = F_rr` — 0.165 m/s for type-1, 0.212 m/s
+//!    for type-2 (`tests/drift.rs` checks the simulated speed against this derivation to
+//!    0.2 %, and that the LQR, which feeds back position, stays put). The gyro bias adds
+//!    `U_θ(e)`. More resistance means a faster drift, so carpet (C_rr 0.0218) is the worst
+//!    floor for this mechanism, not the best. At payload 0 the drift is stable: **0 falls** in
+//!    every floor × {type1, type2, lqr, upright} cell of 200 trials × 120 s.
+//! 2. **Traction never binds.** The paper's controllers demand ≤ 45 N while the drift lasts,
+//!    against μ_peak m g ≥ 0.55 × 39.4 kg × g = 213 N on tile. With every floor's rolling
+//!    resistance and roughness set equal (`[floor] rolling_resistance = 0.01`,
+//!    `roughness_gd_n0_m3 = 4e-6`), the three floors, which then differ only in μ_peak
+//!    (0.85/0.80/0.55), give **identical** rows (10 trials × 120 s at 30 kg,
+//!    seed 1: type-1 5 falls, mean 77.7 s, type-2 2 falls, 97.6 s, on each floor).
+//! 3. **Where the paper's controllers do fall**, the floors order the wrong way. The angle
+//!    gain of the calibrated FLS is barely above the chair's gravity stiffness; a seated
+//!    payload of ~30 kg brings them to the edge, and then they fall at tens of seconds — the
+//!    paper's time scale — but carpet first (10 trials × 120 s, seed 1, type-1 / type-2 mean
+//!    time to fall: carpet 62.6 / 52.8 s, cement 95.1 / 97.6 s, tile 84.9 / 97.7 s; from
+//!    35 kg on they fall within 5–30 s, from 50 kg within 2–6 s). With every floor's C_rr set
+//!    to 0.01 carpet moves to 86.8 / 86.6 s: its rolling resistance is what shortens its runs.
 //!
-//! Why the floors do not separate: the demanded forces stay ≤ 45 N while traction is
-//! μ N ≥ 0.55 × 400 N, so the tyres never slip; rolling resistance (≤ 9 N) and the mm-scale
-//! roughness are small beside the estimator's drift. The defaults therefore keep the plausible
-//! 0.02 (°/s)/√s and the floor presets unchanged (nothing was calibrated).
+//! So the paper's ordering, which it attributes to grip ("a slippery surface"), needs a
+//! mechanism that makes the controllers demand forces near μ m g, and nothing physical in
+//! this model does at plausible values. Searched and measured (seed 1, no payload, 10 trials ×
+//! 120 s per cell unless stated; `examples/floor_probe.rs` prints a trial every 5 s):
 //!
-//! Second search (issue 6 item 9; `examples/floor_probe.rs` prints a trial every 5 s; seed 1,
-//! 10 trials × 120 s per cell, no payload, 0.02 (°/s)/√s), each candidate measured:
-//!
-//! - **Traction, rolling resistance, roughness far outside their ranges**: `peak_mu` 0.2 and
-//!   even 0.1 (ice) on every floor, `rolling_resistance` 0.06 (6× tile), `roughness_gd_n0_m3`
-//!   256e-6 (16× carpet, an ISO 8608 class-B road): **0 falls** in every cell. No floor
-//!   parameter of this model can make the paper's controllers fall, let alone order the floors.
-//! - **Back-EMF at drift speed**: at 1.5 m/s the wheel turns at 10.3 rad/s, the motors' back-EMF
-//!   is 18.6 V of the full pack's 25.2 V, and the drive still gives
-//!   `(25.2 − 18.6)/(0.23 + 2·0.04) = 21 A` per motor, ≈ 450 N at the tyres (≈ 27 N only at
-//!   2.0 m/s). The drift (0.3–1.5 m/s; 0.6–0.8 m/s in the probed trials, with a 2–3° estimate
-//!   error) never reaches the collapse.
-//! - **Micro-slip below the peak**: the Burckhardt initial slope `c1 c2` is 15 (tile) to 23
-//!   (carpet) per unit slip, so 45 N on 400 N creeps by 0.5–0.75 %: 3–5 mm/s at 0.7 m/s. The
-//!   fuzzy controllers' displacement loop is saturated during the drift, so an odometry error
-//!   of that size changes nothing.
-//! - **Floor vertical acceleration in the accelerometer**: `y_f'' ż²` is ≈ 0.4 m/s² RMS at
-//!   0.7 m/s on carpet (curvature 0.8 m⁻¹ RMS over 0.1–20 cycles/m), but it scales the gravity
-//!   part of both axes alike, so the two-axis tilt `atan2` sees it only at second order.
-//! - **Rolling resistance stopping the drift on carpet**: it does not; the Coulomb drag is
-//!   balanced by a small lean, and the drift speeds at 20 s were 0.65/0.61/0.62 m/s on
-//!   carpet/cement/tile (type-1, trial 1).
-//! - **Drivetrain Coulomb friction** (not in the model; measured with a temporary patch, not
-//!   kept): the motor data the drivetrain is derived from imply it — `kt` was placed with a 2 A
-//!   no-load current, i.e. `kt I0` = 0.15 N·m per motor, 7.2 N·m (≈ 50 N at the tyres) for both
-//!   through 1:24. With all of it as Coulomb friction between wheel and body the paper's
-//!   controllers fall (type-1/type-2: 5/10 on carpet, 6/10 cement, 5/10 tile, means 51–62 s),
-//!   but almost all falls come in the first 4–6 s (the initial angle cannot be corrected
-//!   through the dead band) and **the floors still do not separate**; 5–6 N·m gives 2–4 falls
-//!   in 10, equally on all floors. It is a floor-independent mechanism, so it was not adopted.
-//! - Gear backlash was not modelled (it needs a motor-side state); it remains the untested
-//!   candidate, as do castor/footrest strikes and the real chair's vibration spectra.
+//! - **Gyro bias random walk** 0.02, 0.1, 0.3 (°/s)/√s (0.25–3 °/s of wander in 2 min; the
+//!   LPR510AL's tempco is 0.05 (°/s)/°C): 0.02 and 0.1 give no falls; 0.3 (≈ 66 °C equivalent,
+//!   implausible) falls at 36–58 s when the drift reaches the drivetrain's limit — equally on
+//!   all floors.
+//! - **Traction, rolling resistance, roughness far outside their ranges**: `peak_mu` 0.1 (ice)
+//!   on every floor, `rolling_resistance` 0.06, `roughness_gd_n0_m3` 256e-6 (an ISO 8608
+//!   class-B road): 0 falls.
+//! - **Back-EMF at drift speed**: at 1.5 m/s the drive still gives ≈ 450 N at the tyres
+//!   (≈ 27 N only at 2.0 m/s); the drift never reaches the collapse. A firmware that does not
+//!   compensate back-EMF (duty ∝ force) adds ≈ 1,100 N/(m/s) of damping and the paper's
+//!   controllers fall within 3.3 s on every floor.
+//! - **Micro-slip below the peak** (0.5–0.75 % at 45 N on 400 N: mm/s of odometry error) and
+//!   **the floor's vertical acceleration in the accelerometer** (it scales both axes alike, so
+//!   the two-axis tilt sees it at second order): no effect.
+//! - **Drivetrain Coulomb friction** (the 2 A no-load current: 0.15 N·m per motor, ≈ 50 N at the
+//!   tyres; temporary patches, not kept): a stiction-like model made the controllers fall in
+//!   the first 4–6 s, equally on every floor; a smoothed Coulomb model (0.05–0.25 N·m per motor)
+//!   raised the drift to ≈ 0.9 m/s with 0 falls, and 0.3 N·m fell within 3.3 s.
+//! - **Single kicks** at the axle during the drift (a joint or threshold; up to 8 N·s): no
+//!   falls.
 //!
 //! Performance: rolling control periods now use the configured RK4 substeps (see
 //! `upright_plant::ChairPlant`), so 200 trials × 120 s × 9 cells take 49 s wall (97 s CPU) on
