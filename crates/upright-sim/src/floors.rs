@@ -82,6 +82,21 @@
 //!   raised the drift to ≈ 0.9 m/s with 0 falls, and 0.3 N·m fell within 3.3 s.
 //! - **Single kicks** at the axle during the drift (a joint or threshold; up to 8 N·s): no
 //!   falls.
+//! - **Gear backlash** (an experimental patch, not kept: a motor-side state with the rotors'
+//!   reflected inertia `2 J_m N²` = 0.115 kg·m² for `J_m` = 1e-4 kg·m², a gap of β at the wheel
+//!   closed by a 5,000 N·m/rad, ζ = 0.1 contact; encoders on the motors): β = 0.5–1° gives 0
+//!   falls at payload 0 (10 trials × 120 s, seeds 1 and 2); 2–3° makes the chair hunt at
+//!   ≈ 11 Hz (in the gap ≈ 70 % of the time, impacts up to ≈ 220 N, θ̇ 5–9 °/s RMS, θ 0.3° RMS)
+//!   and at most 1 trial in 20 falls per cell, at 110–120 s, on every floor alike: the hunting
+//!   keeps |θ̇| above the Table-4 schedule's 6 °/s row, the filter trusts the gyro more, and the
+//!   one high-bias draw drifts into the drivetrain's speed limit. Tile's μ down to 0.3 only makes
+//!   the tyre slip ≈ 5 % of the time; carpet's drag holds the gear on one flank and damps the
+//!   hunting. Near the critical payload carpet still falls first.
+//!
+//! Not modelled, and measured by the same patch: the rotors' reflected inertia alone (rigid
+//! gears) moves the payload at which the paper's controllers lose the chair from ≈ 30 to
+//! ≈ 25 kg (25 kg, 20 trials × 120 s: type-1 / type-2 means carpet 33.5 / 42.9 s, cement
+//! 59.4 / 91.8 s, tile 51.2 / 91.7 s); at payload 0 nothing changes (0 falls).
 //!
 //! Performance: rolling control periods now use the configured RK4 substeps (see
 //! `upright_plant::ChairPlant`), so 200 trials × 120 s × 9 cells take 49 s wall (97 s CPU) on
