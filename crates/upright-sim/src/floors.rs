@@ -368,7 +368,81 @@ pub fn table(report: &FloorsReport) -> String {
                 .map_or("—".to_string(), |v| format!("{v:.0}")),
         );
     }
+    for v in paper_claims(&report.rows) {
+        s += &format!(
+            "payload {:.0} kg — the paper's claims: carpet > cement > tile ({} mean time to fall): {}; type-2 ≥ type-1 on every floor: {}\n",
+            v.payload_kg,
+            v.controller_note,
+            yes_no(v.floor_order),
+            yes_no(v.type2_at_least_type1),
+        );
+    }
     s
+}
+
+fn yes_no(v: Option<bool>) -> &'static str {
+    match v {
+        Some(true) => "holds",
+        Some(false) => "does not hold",
+        None => "n/a (a floor or controller was not run)",
+    }
+}
+
+/// The paper's two floor claims (§5.3) checked on the rows of one payload.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PaperClaims {
+    /// Payload (kg).
+    pub payload_kg: f64,
+    /// Which controllers the ordering was checked for.
+    pub controller_note: &'static str,
+    /// Mean time to fall carpet > cement > tile for type-1 and for type-2.
+    pub floor_order: Option<bool>,
+    /// Type-2's mean time to fall ≥ type-1's on each floor.
+    pub type2_at_least_type1: Option<bool>,
+}
+
+/// [`PaperClaims`] per payload, in the rows' order (strict `>` for the floors, as the paper's
+/// averages differ; censored runs count at the duration, so cells that never fall tie and the
+/// ordering does not hold).
+pub fn paper_claims(rows: &[FloorRow]) -> Vec<PaperClaims> {
+    let mut payloads: Vec<f64> = Vec::new();
+    for r in rows {
+        if !payloads.contains(&r.payload_kg) {
+            payloads.push(r.payload_kg);
+        }
+    }
+    let mean = |floor: FloorPreset, c: ControllerKind, p: f64| {
+        rows.iter()
+            .find(|r| r.floor == floor.name() && r.controller == c.name() && r.payload_kg == p)
+            .map(|r| r.mean_time_to_fall_s)
+    };
+    payloads
+        .into_iter()
+        .map(|p| {
+            let paper = [ControllerKind::Type1, ControllerKind::Type2];
+            let order = paper
+                .iter()
+                .map(|&c| {
+                    let t: Option<Vec<f64>> = FLOORS.iter().map(|&f| mean(f, c, p)).collect();
+                    t.map(|t| t.windows(2).all(|w| w[0] > w[1]))
+                })
+                .collect::<Option<Vec<bool>>>()
+                .map(|v| v.iter().all(|&b| b));
+            let type2 = FLOORS
+                .iter()
+                .map(|&f| {
+                    Some(mean(f, ControllerKind::Type2, p)? >= mean(f, ControllerKind::Type1, p)?)
+                })
+                .collect::<Option<Vec<bool>>>()
+                .map(|v| v.iter().all(|&b| b));
+            PaperClaims {
+                payload_kg: p,
+                controller_note: "type-1 and type-2",
+                floor_order: order,
+                type2_at_least_type1: type2,
+            }
+        })
+        .collect()
 }
 
 /// Writes the rows (JSON, CSV), the Kaplan–Meier curves per floor (CSV, JSON, PNG) and, for
@@ -459,6 +533,46 @@ pub fn write_outputs(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_paper_claims_are_checked_per_payload() {
+        let row = |floor: &str, c: &str, mean: f64| FloorRow {
+            floor: floor.into(),
+            controller: c.into(),
+            payload_kg: 0.0,
+            trials: 1,
+            falls: 1,
+            mean_time_to_fall_s: mean,
+            median_time_to_fall_s: mean,
+            paper_mean_s: None,
+            survival: SurvivalSummary::new([(mean, true)], 120.0).unwrap(),
+        };
+        // The paper's own averages satisfy both claims.
+        let paper = vec![
+            row("carpet", "type1", 54.0),
+            row("carpet", "type2", 70.0),
+            row("cement", "type1", 41.0),
+            row("cement", "type2", 52.0),
+            row("tile", "type1", 22.0),
+            row("tile", "type2", 33.0),
+        ];
+        let c = paper_claims(&paper);
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].floor_order, Some(true));
+        assert_eq!(c[0].type2_at_least_type1, Some(true));
+        // Cells that never fall tie at the duration: no ordering.
+        let censored: Vec<FloorRow> = paper
+            .iter()
+            .map(|r| FloorRow {
+                mean_time_to_fall_s: 120.0,
+                ..r.clone()
+            })
+            .collect();
+        assert_eq!(paper_claims(&censored)[0].floor_order, Some(false));
+        assert_eq!(paper_claims(&censored)[0].type2_at_least_type1, Some(true));
+        // A missing floor cannot be judged.
+        assert_eq!(paper_claims(&paper[..4])[0].floor_order, None);
+    }
+
     use super::*;
 
     #[test]
