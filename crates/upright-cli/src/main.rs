@@ -52,6 +52,47 @@ enum ControllerArg {
     None,
 }
 
+/// The controllers of the floor and envelope studies (`none` balances nothing to compare).
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum StudyControllerArg {
+    Type1,
+    Type2,
+    Lqr,
+    /// The improved design (issue 6 item 7).
+    Upright,
+}
+
+fn study_controllers(list: Vec<StudyControllerArg>, flag: &str) -> Result<Vec<ControllerKind>> {
+    if list.is_empty() {
+        bail!("{flag}: give one or more of type1, type2, lqr, upright");
+    }
+    let mut out: Vec<ControllerKind> = Vec::new();
+    for c in list {
+        let kind = match c {
+            StudyControllerArg::Type1 => ControllerKind::Type1,
+            StudyControllerArg::Type2 => ControllerKind::Type2,
+            StudyControllerArg::Lqr => ControllerKind::Lqr,
+            StudyControllerArg::Upright => ControllerKind::Upright,
+        };
+        if out.contains(&kind) {
+            bail!("{flag}: {} is given twice", kind.name());
+        }
+        out.push(kind);
+    }
+    Ok(out)
+}
+
+fn payload_list(list: Vec<f64>) -> Result<Vec<f64>> {
+    if list.is_empty()
+        || list
+            .iter()
+            .any(|m| !(m.is_finite() && (0.0..=MAX_PAYLOAD_KG).contains(m)))
+    {
+        bail!("--payload-kg must be a list of masses from 0 to {MAX_PAYLOAD_KG} kg");
+    }
+    Ok(list)
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum PlantArg {
     Nonlinear,
@@ -116,24 +157,59 @@ enum OnOff {
     Off,
 }
 
+/// The largest push accepted (N·s): ten times what the improved design survives at the seat
+/// with the heaviest dummy; far beyond it the integrator, not the chair, is what fails.
+const MAX_PUSH_N_S: f64 = 4000.0;
+/// Push heights accepted above the axle (m): from just under the axle (the wheel radius is
+/// ≈ 0.15 m) to above a standing user's shoulders.
+const PUSH_HEIGHT_RANGE_M: (f64, f64) = (-0.1, 2.5);
+/// The largest lean offset accepted (m).
+const MAX_LEAN_M: f64 = 1.0;
+/// The heaviest payload accepted (kg): ISO 7176-11's dummies stop at 100 kg, bariatric chairs
+/// are rated to about 300.
+const MAX_PAYLOAD_KG: f64 = upright_sim::config::MAX_USER_MASS_KG;
+
 /// `TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]]`: a push on the chair (default height: the
 /// seat, 50 ms).
-fn parse_push(text: &str) -> std::result::Result<upright_sim::chair::Push, String> {
+fn parse_push(text: &str) -> std::result::Result<PushArg, String> {
     let fields = parse_fields(text, 2, 4, "TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]]")?;
     let mut push = upright_sim::chair::Push::at_seat(fields[0], fields[1]);
+    let height_given = fields.len() > 2;
     if let Some(&h) = fields.get(2) {
         push.height_m = h;
     }
     if let Some(&d) = fields.get(3) {
-        if d <= 0.0 {
-            return Err(format!("the push duration must be > 0 s, got {d}"));
-        }
         push.duration_s = d;
     }
     if push.time_s < 0.0 {
         return Err(format!("the push time must be >= 0 s, got {}", push.time_s));
     }
-    Ok(push)
+    if push.impulse_n_s.abs() > MAX_PUSH_N_S {
+        return Err(format!(
+            "the impulse must be within ±{MAX_PUSH_N_S} N·s, got {}",
+            push.impulse_n_s
+        ));
+    }
+    if !(PUSH_HEIGHT_RANGE_M.0..=PUSH_HEIGHT_RANGE_M.1).contains(&push.height_m) {
+        return Err(format!(
+            "the height above the axle must be within {} to {} m, got {}",
+            PUSH_HEIGHT_RANGE_M.0, PUSH_HEIGHT_RANGE_M.1, push.height_m
+        ));
+    }
+    if !(push.duration_s > 0.0 && push.duration_s <= 10.0) {
+        return Err(format!(
+            "the push duration must be > 0 and <= 10 s, got {}",
+            push.duration_s
+        ));
+    }
+    Ok(PushArg { push, height_given })
+}
+
+/// A parsed `--push`; without a height it acts at the configured seat (`user.seat_height_m`).
+#[derive(Clone, Copy, Debug)]
+struct PushArg {
+    push: upright_sim::chair::Push,
+    height_given: bool,
 }
 
 /// `START_S:OFFSET_M[:RAMP_S]`: the user's centre of gravity moves forward by `OFFSET_M`.
@@ -142,6 +218,12 @@ fn parse_lean(text: &str) -> std::result::Result<upright_sim::chair::Lean, Strin
     let ramp_s = fields.get(2).copied().unwrap_or(0.0);
     if fields[0] < 0.0 || ramp_s < 0.0 {
         return Err("the lean's start and ramp must be >= 0 s".into());
+    }
+    if fields[1].abs() > MAX_LEAN_M {
+        return Err(format!(
+            "the lean offset must be within ±{MAX_LEAN_M} m (a seated user's reach), got {}",
+            fields[1]
+        ));
     }
     Ok(upright_sim::chair::Lean {
         start_s: fields[0],
@@ -196,7 +278,7 @@ struct SimulateArgs {
     /// Sensor model for the estimator.
     #[arg(long, value_enum, default_value_t = SensorArg::Ideal)]
     sensors: SensorArg,
-    /// Seed of the sensor noise.
+    /// Seed of the sensor noise (and of the floor profile on a real floor).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// The chair as built: the floor under it (default: the configuration's `floor.preset`).
@@ -207,15 +289,17 @@ struct SimulateArgs {
     /// else the configuration's `drivetrain.enabled`. Off means an ideal force source.
     #[arg(long, value_enum)]
     drivetrain: Option<OnOff>,
-    /// A seated user (kg, ISO 7176-11 centre of gravity; default: `user.mass_kg`).
-    #[arg(long)]
+    /// A seated user (kg, 0 to 500, ISO 7176-11 centre of gravity; default: `user.mass_kg`).
+    #[arg(long, allow_negative_numbers = true)]
     payload_kg: Option<f64>,
-    /// A push: TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]] (height above the axle, default the
-    /// seat; 50 ms); positive pushes towards +z. Repeat for several.
+    /// A push: TIME_S:IMPULSE_N_S[:HEIGHT_M[:DURATION_S]] (height above the axle, -0.1 to 2.5 m,
+    /// default the seat, `user.seat_height_m`; 50 ms; |impulse| up to 4000 N·s); positive pushes
+    /// towards +z (the way a positive angle leans). Repeat for several.
     #[arg(long, value_parser = parse_push, allow_hyphen_values = true)]
-    push: Vec<upright_sim::chair::Push>,
-    /// The user leans: START_S:OFFSET_M[:RAMP_S], their centre of gravity moving forward by
-    /// OFFSET_M (needs a payload).
+    push: Vec<PushArg>,
+    /// The user leans: START_S:OFFSET_M[:RAMP_S], their centre of gravity moving by OFFSET_M
+    /// (within ±1 m; positive towards +z, where a positive angle leans) over RAMP_S seconds
+    /// (0: a step). Needs a payload.
     #[arg(long, value_parser = parse_lean, allow_hyphen_values = true)]
     lean: Option<upright_sim::chair::Lean>,
     /// Write the time series as CSV (with several controllers, `-<controller>` is added to the name).
@@ -258,7 +342,7 @@ struct FloorsArgs {
     threads: Option<usize>,
     /// Controllers, comma-separated (default: type1,type2,lqr,upright).
     #[arg(long, value_delimiter = ',', value_enum)]
-    controllers: Option<Vec<ControllerArg>>,
+    controllers: Option<Vec<StudyControllerArg>>,
     /// Floors, comma-separated (default: carpet,cement,tile).
     #[arg(long, value_delimiter = ',', value_enum)]
     floors: Option<Vec<FloorArg>>,
@@ -266,7 +350,9 @@ struct FloorsArgs {
 
 #[derive(clap::Args)]
 struct EnvelopeArgs {
-    /// Print {"rows":[{"controller","payload_kg","max_initial_angle_deg","max_push_n_s"}]}.
+    /// Print {"rows":[{"controller","payload_kg","max_initial_angle_deg","max_push_n_s",
+    /// "max_initial_angle_censored","max_push_censored"}]} (censored: the search limit itself
+    /// was survived, so the true value is at least that).
     #[arg(long)]
     json: bool,
     /// 5 s runs and coarser resolution (1°, 2 N·s).
@@ -277,14 +363,14 @@ struct EnvelopeArgs {
     out: PathBuf,
     /// Controllers, comma-separated (default: type1,type2,lqr,upright).
     #[arg(long, value_delimiter = ',', value_enum)]
-    controllers: Option<Vec<ControllerArg>>,
+    controllers: Option<Vec<StudyControllerArg>>,
     /// Payloads (kg), comma-separated (default: 0,25,50,75,100).
     #[arg(long, value_delimiter = ',')]
     payload_kg: Option<Vec<f64>>,
     /// Floor (default: cement).
     #[arg(long, value_enum)]
     floor: Option<FloorArg>,
-    /// Seed of the floor profile.
+    /// Seed of the floor profile (default 1).
     #[arg(long)]
     seed: Option<u64>,
     /// Upper end of the push search (N·s); a result equal to it is censored (shown as ≥).
@@ -316,8 +402,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Run the paper's simulation study (Table 3, Figures 10–11): type-1, type-2 and LQR from
-    /// −5° … −30° on the nonlinear plant with true states; print Table 3 beside the paper's values
+    /// Run the paper's simulation study (Table 3, Figures 10–11): type-1, type-2, LQR and the
+    /// improved `upright` design from −5° … −30° on the nonlinear plant with true states; print Table 3 beside the paper's values
     /// and which of its stated trends hold; write table3.csv, table3.json, the time series and
     /// the figures (PNG and SVG) into --out.
     Reproduce {
@@ -450,9 +536,35 @@ fn simulate(config: &Config, args: SimulateArgs) -> Result<()> {
         json,
     } = args;
     if let Some(m) = payload_kg {
-        if !(m.is_finite() && m >= 0.0) {
-            bail!("--payload-kg must be a finite mass >= 0, got {m}");
+        if !(m.is_finite() && (0.0..=MAX_PAYLOAD_KG).contains(&m)) {
+            bail!("--payload-kg must be a mass from 0 to {MAX_PAYLOAD_KG} kg, got {m}");
         }
+    }
+    if lean.is_some() && payload_kg.unwrap_or(config.user.mass_kg) <= 0.0 {
+        bail!(
+            "--lean needs a seated user: give --payload-kg (or user.mass_kg in the configuration)"
+        );
+    }
+    let push: Vec<upright_sim::chair::Push> = push
+        .into_iter()
+        .map(|p| upright_sim::chair::Push {
+            height_m: if p.height_given {
+                p.push.height_m
+            } else {
+                config.user.seat_height_m
+            },
+            ..p.push
+        })
+        .collect();
+    let run_s = duration_s.unwrap_or(config.simulation.duration_s);
+    if let Some(p) = push.iter().find(|p| p.time_s >= run_s) {
+        bail!(
+            "--push at {} s comes after the run ends ({run_s} s): give a longer --duration-s",
+            p.time_s
+        );
+    }
+    if matches!(sensors, SensorArg::Chair) && matches!(estimator, EstimatorArg::None) {
+        bail!("--sensors chair feeds a tilt filter: give --estimator (kf-adaptive is the paper's, upright the improved design's)");
     }
     // Asking for any part of the chair as built means the chair as built, motors included:
     // an ideal force source on a real floor is a different machine (it can out-push traction).
@@ -475,7 +587,7 @@ fn simulate(config: &Config, args: SimulateArgs) -> Result<()> {
         floor_seed: None,
     };
     if controllers.is_empty() {
-        bail!("--controller: give at least one of type1, type2, lqr, none");
+        bail!("--controller: give at least one of type1, type2, lqr, upright, none");
     }
     let reducer = match reducer {
         None => None,
@@ -628,7 +740,7 @@ fn reproduce(config: &Config, out: &Path, quick: bool, json: bool) -> Result<()>
         );
         return Ok(());
     }
-    outln!("Table 3 — ours beside the paper's (nonlinear plant, true states, no force limit, {duration} s runs;");
+    outln!("Table 3 — ours beside the paper's (nonlinear plant, true states, no force limit but upright's own ±700 N, {duration} s runs;");
     outln!("`upright` is the improved design of issue 6, designed for the chair as built and run here on the paper's plant)");
     outln!("metrics: rise 10→90 % of the way from θ0 to 0; settling = last exit from a 2 % band; overshoot past 0; displacement |z| once |ż| < 1 mm/s");
     outln!("paper cells: 'a / b' = type-1 / type-2; '(one of the pair)' = the other value was lost in extraction\n");
@@ -872,16 +984,20 @@ fn envelope(config: &Config, args: EnvelopeArgs) -> Result<()> {
         env::EnvelopeOptions::default()
     };
     if let Some(c) = args.controllers {
-        if c.is_empty() || c.contains(&ControllerArg::None) {
-            bail!("--controllers: give one or more of type1, type2, lqr, upright");
-        }
-        options.controllers = c.into_iter().map(controller_kind).collect();
+        options.controllers = study_controllers(c, "--controllers")?;
     }
     if let Some(p) = args.payload_kg {
-        if p.is_empty() || p.iter().any(|m| !(m.is_finite() && *m >= 0.0)) {
-            bail!("--payload-kg must be a list of masses >= 0");
-        }
-        options.payloads_kg = p;
+        options.payloads_kg = payload_list(p)?;
+    }
+    // Initial angles are searched up to just inside the configured fall angle.
+    options.max_angle_deg = options
+        .max_angle_deg
+        .min(config.simulation.fall_angle_deg - 1.0);
+    if options.max_angle_deg <= options.tolerance_deg {
+        bail!(
+            "simulation.fall_angle_deg = {} leaves no initial angle to search",
+            config.simulation.fall_angle_deg
+        );
     }
     if let Some(f) = args.floor {
         options.floor = floor_preset(f);
@@ -890,9 +1006,9 @@ fn envelope(config: &Config, args: EnvelopeArgs) -> Result<()> {
         options.seed = seed;
     }
     if let Some(m) = args.max_push_n_s {
-        if !(m.is_finite() && m > options.tolerance_n_s) {
+        if !(m.is_finite() && m > options.tolerance_n_s && m <= MAX_PUSH_N_S) {
             bail!(
-                "--max-push-n-s must be finite and above the resolution ({} N·s)",
+                "--max-push-n-s must be above the resolution ({} N·s) and at most {MAX_PUSH_N_S} N·s, got {m}",
                 options.tolerance_n_s
             );
         }
@@ -932,24 +1048,28 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
         o.duration_s = d;
     }
     if let Some(p) = args.payload_kg {
-        if p.is_empty() || p.iter().any(|m| !(m.is_finite() && *m >= 0.0)) {
-            bail!("--payload-kg must be a list of masses >= 0");
-        }
-        o.payloads_kg = p;
+        o.payloads_kg = payload_list(p)?;
+    }
+    if args.threads == Some(0) {
+        bail!("--threads must be at least 1");
     }
     o.seed = args.seed;
     o.threads = args.threads;
     if let Some(c) = args.controllers {
-        if c.is_empty() || c.contains(&ControllerArg::None) {
-            bail!("--controllers: give one or more of type1, type2, lqr, upright");
-        }
-        o.controllers = c.into_iter().map(controller_kind).collect();
+        o.controllers = study_controllers(c, "--controllers")?;
     }
     if let Some(f) = args.floors {
         if f.is_empty() || f.contains(&FloorArg::Ideal) {
             bail!("--floors: give one or more of carpet, cement, tile");
         }
-        o.floors = f.into_iter().map(floor_preset).collect();
+        let mut floors = Vec::new();
+        for p in f.into_iter().map(floor_preset) {
+            if floors.contains(&p) {
+                bail!("--floors: {} is given twice", p.name());
+            }
+            floors.push(p);
+        }
+        o.floors = floors;
     }
     let total = o.trials * (o.floors.len() * o.controllers.len() * o.payloads_kg.len()) as u64;
     let bar = indicatif::ProgressBar::new(total);

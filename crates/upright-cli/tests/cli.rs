@@ -1055,7 +1055,10 @@ fn simulate_rejects_malformed_pushes_and_leans_naming_the_form() {
     for (flag, value, needle) in [
         ("--push", "5", "TIME_S:IMPULSE_N_S"),
         ("--push", "5:x", "field 2"),
-        ("--push", "1:2:3:0", "duration"),
+        ("--push", "1:2:0.5:0", "duration"),
+        ("--push", "1:2:-5", "height"),
+        ("--push", "1:1e308", "impulse"),
+        ("--lean", "1:5", "offset"),
         ("--push", "-1:20", "time"),
         ("--push", "1:nan", "field 2"),
         ("--lean", "1", "START_S:OFFSET_M"),
@@ -1067,8 +1070,23 @@ fn simulate_rejects_malformed_pushes_and_leans_naming_the_form() {
             "{flag} {value}: {err}"
         );
     }
-    let err = fails(&["simulate", "--payload-kg=nan"]);
-    assert!(err.contains("--payload-kg"), "{err}");
+    for bad in [
+        &["simulate", "--payload-kg=nan"][..],
+        &["simulate", "--payload-kg", "1e9"],
+        &["simulate", "--payload-kg", "-1"],
+    ] {
+        let err = fails(bad);
+        assert!(err.contains("--payload-kg"), "{bad:?}: {err}");
+    }
+    let err = fails(&["simulate", "--lean", "1:0.05", "--payload-kg", "0"]);
+    assert!(err.contains("--lean") && err.contains("user"), "{err}");
+    let err = fails(&["simulate", "--push", "5:10", "--duration-s", "2"]);
+    assert!(
+        err.contains("--push") && err.contains("after the run"),
+        "{err}"
+    );
+    let err = fails(&["simulate", "--sensors", "chair"]);
+    assert!(err.contains("--estimator"), "{err}");
 }
 
 #[test]
@@ -1134,9 +1152,39 @@ fn envelope_takes_its_conditions_from_the_command_line() {
     assert_eq!(rows[0]["payload_kg"], 100.0);
     // The heaviest dummy survives the whole (lowered) search range: censored at the limit.
     assert_eq!(rows[0]["max_push_n_s"], 60.0, "{v}");
+    assert_eq!(rows[0]["max_push_censored"], true, "{v}");
     assert!(dir.path("envelope.png").exists());
     let err = fails(&["envelope", "--quick", "--max-push-n-s", "0"]);
     assert!(err.contains("--max-push-n-s"), "{err}");
     let err = fails(&["envelope", "--quick", "--controllers", "none"]);
     assert!(err.contains("--controllers"), "{err}");
+}
+
+/// Two equal and opposite pushes at different heights cancel in force but not in moment: the
+/// chair must still be turned (the plant carries the moment, not force × a mean height).
+#[test]
+fn opposite_pushes_at_different_heights_still_turn_the_chair() {
+    let peak = |pushes: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            "--controller",
+            "lqr",
+            "--theta0-deg",
+            "0",
+            "--duration-s",
+            "3",
+            "--json",
+        ];
+        for p in pushes {
+            args.extend_from_slice(&["--push", p]);
+        }
+        json(&ok(&args))["peak_force_n"].as_f64().unwrap().abs()
+    };
+    let none = peak(&["1:0"]);
+    let couple = peak(&["1:20:0.9", "1:-20:0"]);
+    assert!(none < 1e-9, "{none}");
+    assert!(
+        couple > 50.0,
+        "a 20 N·s × 0.9 m couple moved nothing: {couple} N"
+    );
 }

@@ -12,7 +12,8 @@
 //!   the chair, [`Drivetrain::reaction_torque`]; `ρ = 0` for the paper's pure axle force);
 //! - the traction `F` of the floor on the tyre: `+F` on `z`, `−r F` on `φ`;
 //! - rolling resistance, a torque `−C_rr N r sgn_ε(r φ̇)` on the wheels;
-//! - a push `P` (N) at height `h` above the axle on link 2: `P` on `z`, `P h cos θ` on `θ`;
+//! - pushes `P_i` (N) at heights `h_i` above the axle on link 2: `P = Σ P_i` on `z`,
+//!   `(Σ P_i h_i) cos θ` on `θ` (written `P h cos θ` below);
 //! - a lean `m δ` (kg m): `m δ (g + ÿ_f) cos θ` on `θ`;
 //! - the floor's slope `y_f'(z)` under the wheel: `−N₀ y_f'` on `z` (the normal force tilts).
 //!
@@ -99,8 +100,10 @@ pub enum Command<T> {
 pub struct Disturbance<T> {
     /// Horizontal push on link 2 (N), positive towards +z.
     pub push_force_n: T,
-    /// Height of the push above the axle, along the chair's axis (m).
-    pub push_height_m: T,
+    /// The pushes' moment about the axle, `Σ P_i h_i` with `h_i` the height of push `i` above
+    /// the axle along the chair's axis (N·m, positive with a positive force above the axle).
+    /// Kept apart from the force so that pushes whose forces cancel still turn the chair.
+    pub push_moment_n_m: T,
     /// Leaning user: mass × forward offset of their centre of gravity (kg m).
     pub lean_moment_kg_m: T,
     /// Slope `dy_f/dz` of the floor profile under the wheel.
@@ -114,7 +117,7 @@ impl<T: Real> Disturbance<T> {
     pub fn none() -> Self {
         Self {
             push_force_n: T::ZERO,
-            push_height_m: T::ZERO,
+            push_moment_n_m: T::ZERO,
             lean_moment_kg_m: T::ZERO,
             floor_slope: T::ZERO,
             floor_curvature_per_m: T::ZERO,
@@ -124,6 +127,7 @@ impl<T: Real> Disturbance<T> {
     /// `true` when every input is zero.
     pub fn is_none(&self) -> bool {
         self.push_force_n == T::ZERO
+            && self.push_moment_n_m == T::ZERO
             && self.lean_moment_kg_m == T::ZERO
             && self.floor_slope == T::ZERO
             && self.floor_curvature_per_m == T::ZERO
@@ -133,7 +137,7 @@ impl<T: Real> Disturbance<T> {
         let f = |x: T| if x.is_finite() { x } else { T::ZERO };
         Self {
             push_force_n: f(self.push_force_n),
-            push_height_m: f(self.push_height_m),
+            push_moment_n_m: f(self.push_moment_n_m),
             lean_moment_kg_m: f(self.lean_moment_kg_m),
             floor_slope: f(self.floor_slope),
             floor_curvature_per_m: f(self.floor_curvature_per_m),
@@ -603,9 +607,8 @@ impl<T: Real> ChairPlant<T> {
             rolling_speed / (rolling_speed * rolling_speed + eps * eps).sqrt()
         };
         let qz = d.push_force_n - n0 * d.floor_slope;
-        let rhs_theta = ml * g * sn - rho * torque
-            + d.push_force_n * d.push_height_m * cs
-            + d.lean_moment_kg_m * g * cs;
+        let rhs_theta =
+            ml * g * sn - rho * torque + d.push_moment_n_m * cs + d.lean_moment_kg_m * g * cs;
         let a21 = ml * cs;
         match mode {
             None => {

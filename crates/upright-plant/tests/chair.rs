@@ -314,7 +314,7 @@ fn a_push_of_j_newton_seconds_changes_the_momenta_by_j_and_j_h() {
         let duration = 0.02;
         let push = Disturbance {
             push_force_n: impulse / duration,
-            push_height_m: height,
+            push_moment_n_m: impulse / duration * height,
             ..Disturbance::none()
         };
         let steps = (duration / DT).round() as usize;

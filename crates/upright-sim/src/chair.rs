@@ -244,18 +244,15 @@ impl ChairInputs {
         let mut moment = 0.0;
         for p in &self.pushes {
             let f = p.force_over(t, dt);
-            if f != 0.0 {
-                force += f;
-                moment += f * p.height_m;
-            }
+            force += f;
+            moment += f * p.height_m;
         }
-        let height = if force != 0.0 { moment / force } else { 0.0 };
         let lean = self
             .lean
             .map_or(0.0, |(l, mass)| mass * l.offset_at(t + 0.5 * dt));
         Disturbance {
             push_force_n: force,
-            push_height_m: height,
+            push_moment_n_m: moment,
             lean_moment_kg_m: lean,
             floor_slope: floor.slope,
             floor_curvature_per_m: floor.curvature_per_m,

@@ -33,6 +33,9 @@ pub enum ConfigError {
     },
 }
 
+/// The heaviest seated user a configuration may hold (kg).
+pub const MAX_USER_MASS_KG: f64 = 500.0;
+
 fn invalid(key: &str, reason: impl Into<String>) -> ConfigError {
     ConfigError::Invalid {
         key: key.to_string(),
@@ -568,7 +571,15 @@ impl Config {
         non_negative("upright.filter_q_bias", up.filter_q_bias)?;
         non_negative("upright.filter_tau_s", up.filter_tau_s)?;
         let u = &self.user;
-        non_negative("user.mass_kg", u.mass_kg)?;
+        if non_negative("user.mass_kg", u.mass_kg)? > MAX_USER_MASS_KG {
+            return Err(invalid(
+                "user.mass_kg",
+                format!(
+                    "must be at most {MAX_USER_MASS_KG} kg (bariatric chairs are rated to about 300; got {})",
+                    u.mass_kg
+                ),
+            ));
+        }
         non_negative("user.seat_height_m", u.seat_height_m)?;
         if let Some(h) = u.cog_height_m {
             finite("user.cog_height_m", h)?;

@@ -108,6 +108,10 @@ pub struct EnvelopeRow {
     pub max_initial_angle_deg: f64,
     /// Largest survivable push at the seat (N·s).
     pub max_push_n_s: f64,
+    /// The angle search's upper end was itself recovered from (the true limit is larger).
+    pub max_initial_angle_censored: bool,
+    /// The push search's upper end was itself survived (the true limit is larger).
+    pub max_push_censored: bool,
 }
 
 /// The largest `x` in `[lo, hi]` with `ok(x)`, for `ok` true below a threshold and false above
@@ -205,6 +209,8 @@ pub fn run_envelope(
                 payload_kg: payload,
                 max_initial_angle_deg: angle,
                 max_push_n_s: push,
+                max_initial_angle_censored: angle >= options.max_angle_deg,
+                max_push_censored: push >= options.max_push_n_s,
             })
         })
         .collect()
@@ -240,7 +246,7 @@ pub fn table(rows: &[EnvelopeRow], options: &EnvelopeOptions) -> String {
         "{:<10} {:>10} {:>20} {:>16}\n",
         "controller", "payload kg", "max initial angle °", "max push N·s"
     );
-    let at_limit = |value: f64, limit: f64| if value >= limit { "≥" } else { "" };
+    let at_limit = |censored: bool| if censored { "≥" } else { "" };
     for r in rows {
         s += &format!(
             "{:<10} {:>10.0} {:>20} {:>16}\n",
@@ -248,14 +254,10 @@ pub fn table(rows: &[EnvelopeRow], options: &EnvelopeOptions) -> String {
             r.payload_kg,
             format!(
                 "{}{:.2}",
-                at_limit(r.max_initial_angle_deg, options.max_angle_deg),
+                at_limit(r.max_initial_angle_censored),
                 r.max_initial_angle_deg
             ),
-            format!(
-                "{}{:.1}",
-                at_limit(r.max_push_n_s, options.max_push_n_s),
-                r.max_push_n_s
-            )
+            format!("{}{:.1}", at_limit(r.max_push_censored), r.max_push_n_s)
         );
     }
     s += &match type2_claim(rows) {
@@ -360,11 +362,18 @@ pub fn write_outputs(dir: &Path, rows: &[EnvelopeRow]) -> Result<(), String> {
         serde_json::to_string_pretty(&json).map_err(msg)?,
     )
     .map_err(msg)?;
-    let mut csv = String::from("controller,payload_kg,max_initial_angle_deg,max_push_n_s\n");
+    let mut csv = String::from(
+        "controller,payload_kg,max_initial_angle_deg,max_push_n_s,max_initial_angle_censored,max_push_censored\n",
+    );
     for r in rows {
         csv += &format!(
-            "{},{},{},{}\n",
-            r.controller, r.payload_kg, r.max_initial_angle_deg, r.max_push_n_s
+            "{},{},{},{},{},{}\n",
+            r.controller,
+            r.payload_kg,
+            r.max_initial_angle_deg,
+            r.max_push_n_s,
+            r.max_initial_angle_censored,
+            r.max_push_censored
         );
     }
     std::fs::write(dir.join("envelope.csv"), csv).map_err(msg)?;
@@ -435,6 +444,8 @@ mod tests {
             payload_kg: p,
             max_initial_angle_deg: a,
             max_push_n_s: u,
+            max_initial_angle_censored: false,
+            max_push_censored: false,
         };
         let rows = vec![row("type1", 0.0, 30.0, 10.0), row("type2", 0.0, 31.0, 9.0)];
         assert_eq!(type2_claim(&rows), Some((true, false)));

@@ -34,13 +34,18 @@
 //! 1. **The paper's controllers roll away, and rolling resistance makes them roll faster.**
 //!    Their displacement FLS feeds back the wheel's speed only (ΔZ = z(k) − z(k−1) and Ż) with
 //!    the sign of the motion, as a balancing controller must, and no position. At a steady
-//!    speed nothing accelerates, so the axle force balances the floor: `U_θ(θ̂) + U_Z(v) =
-//!    F_rr sgn v`, with `θ̂ = θ + e` (e the estimate's error, θ ≈ 0). Standing still is then
-//!    unstable on any floor with rolling resistance: with true states (e = 0) on carpet the
-//!    chair settles at the speed `v*` where `U_Z(v*) = F_rr` — 0.165 m/s for type-1, 0.212 m/s
-//!    for type-2 (`tests/drift.rs` checks the simulated speed against this derivation to
-//!    0.2 %, and that the LQR, which feeds back position, stays put). The gyro bias adds
-//!    `U_θ(e)`. More resistance means a faster drift, so carpet (C_rr 0.0218) is the worst
+//!    speed nothing accelerates, so the drive balances the floor: `U(θ̂, v) = F_rr sgn v`,
+//!    with `θ̂ = θ + e` (e the estimate's error). Below the speed where that holds the
+//!    resistance beats the controller's push, the chair leans into its motion and speeds up;
+//!    so once moving (a start off upright, noise, the floor's roughness) it settles at that
+//!    speed, and the resistance itself keeps it rolling. On an ideal force source (no lean,
+//!    θ = 0) with true states on a flat carpet: 0.165 m/s type-1, 0.212 m/s type-2, derived
+//!    from the FLS and matched by the simulation within 0.2 %. With the motors on the body, as
+//!    in this experiment, a lean `sin θ* = F_rr l1/(m2 g l2)` (0.0086 rad on carpet) carries
+//!    part of the resistance and the chair rolls slower: mean 0.070 / 0.064 m/s (type-1 /
+//!    type-2) on carpet, 0.030 / 0.024 on cement, 0.031 / 0.025 on tile (flat floors, true
+//!    states, 0.5° start; `tests/drift.rs` checks the derivation and the lean). The gyro bias
+//!    adds `U_θ(e)`. More resistance means a faster drift, so carpet (C_rr 0.0218) is the worst
 //!    floor for this mechanism, not the best. At payload 0 the drift is stable: **0 falls** in
 //!    every floor × {type1, type2, lqr, upright} cell of 200 trials × 120 s.
 //! 2. **Traction never binds.** The paper's controllers demand ≤ 45 N while the drift lasts,

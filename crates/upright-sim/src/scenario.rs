@@ -636,6 +636,20 @@ pub fn run_chair_with(
     for k in 0..=steps {
         let s = plant.as_plant().state();
         let t = k as f64 * dt;
+        // A state that is no longer a number is the integrator failing on inputs beyond the
+        // model (an absurd push or lean), never a run to report as if it were valid.
+        if !(s.theta.is_finite()
+            && s.theta_dot.is_finite()
+            && s.z.is_finite()
+            && s.z_dot.is_finite())
+        {
+            return Err(SimError::Component {
+                component: "plant",
+                message: format!(
+                    "the state stopped being finite at t = {t:.3} s: an input (push, lean, payload) beyond what the model can integrate"
+                ),
+            });
+        }
         let measurement = match (&mut estimator, &mut chair_sensors) {
             (Some(est), Some(cs)) => {
                 let gyro = cs.gyro(&mut rng, s.theta_dot, dt);

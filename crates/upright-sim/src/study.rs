@@ -1,6 +1,7 @@
-//! The paper's simulation study (its §5.2, Table 3 and Figures 10–11): both fuzzy controllers
-//! and the LQR baseline from six initial angles on the nonlinear plant with true states and no
-//! force limit, set beside the paper's numbers, with the paper's stated trends checked.
+//! The paper's simulation study (its §5.2, Table 3 and Figures 10–11): both fuzzy controllers,
+//! the LQR baseline and the improved `upright` design (issue 6) from six initial angles on the
+//! nonlinear plant with true states and no force limit (but the improved design's own), set
+//! beside the paper's numbers, with the paper's stated trends checked.
 
 use crate::config::Config;
 use crate::metrics::Metrics;

@@ -577,3 +577,22 @@ fn absurdly_long_runs_are_an_error_not_an_abort() {
         assert!(e.to_string().contains("shorter run"), "{e}");
     }
 }
+
+/// An input beyond what the integrator can carry (a 1e300 N·s push) ends the run with an error
+/// naming the plant, not with a NaN trajectory reported as a run that never fell.
+#[test]
+fn a_non_finite_state_is_an_error_not_a_valid_run() {
+    let config = upright_sim::Config::default();
+    let scenario = upright_sim::Scenario::paper(upright_sim::ControllerKind::Type1, -5.0);
+    let chair = upright_sim::ChairScenario {
+        pushes: vec![upright_sim::chair::Push::at_seat(1.0, 1e300)],
+        ..upright_sim::ChairScenario::default()
+    };
+    match upright_sim::run_chair(&config, &scenario, &chair) {
+        Err(e) => assert!(e.to_string().contains("plant"), "{e}"),
+        Ok(r) => panic!(
+            "a run with a 1e300 N·s push was reported as valid (fell at {:?})",
+            r.metrics.time_to_fall_s
+        ),
+    }
+}
