@@ -103,9 +103,10 @@
 //! ≈ 25 kg (25 kg, 20 trials × 120 s: type-1 / type-2 means carpet 33.5 / 42.9 s, cement
 //! 59.4 / 91.8 s, tile 51.2 / 91.7 s); at payload 0 nothing changes (0 falls).
 //!
-//! Performance: rolling control periods now use the configured RK4 substeps (see
-//! `upright_plant::ChairPlant`), so 200 trials × 120 s × 9 cells take 49 s wall (97 s CPU) on
-//! this 2-core machine (172 s before, same machine and load), with identical results.
+//! Performance: rolling control periods use the configured RK4 substeps (see
+//! `upright_plant::ChairPlant`); `upright floors --trials 200 --duration-s 120 --payload-kg 0`
+//! (12 cells) takes 68.4 s wall on this 2-core machine, 4,211 simulated s per s, and 20 trials
+//! × 60 s take 7.23 s on 1 thread and 3.67 s on 2 (1.97×, medians of 3), with identical JSON.
 
 use std::path::Path;
 
