@@ -601,7 +601,10 @@ pub fn run_chair_with(
     if duration / dt > MAX_STEPS {
         return Err(SimError::Component {
             component: "scenario",
-            message: format!("{duration} s is more than {MAX_STEPS} control periods of {dt} s; use a shorter run"),
+            message: format!(
+                "the run length ({duration:.3e} s) is more than {MAX_STEPS:.0} control periods of {dt} s (at most {:.0} s); use a shorter --duration-s",
+                MAX_STEPS * dt
+            ),
         });
     }
     let steps = (duration / dt).round() as usize;

@@ -574,7 +574,7 @@ fn absurdly_long_runs_are_an_error_not_an_abort() {
         let mut s = upright_sim::Scenario::paper(upright_sim::ControllerKind::Type1, -5.0);
         s.duration_s = Some(duration);
         let e = upright_sim::run(&c, &s).expect_err("must be refused");
-        assert!(e.to_string().contains("shorter run"), "{e}");
+        assert!(e.to_string().contains("use a shorter"), "{e}");
     }
 }
 
