@@ -243,44 +243,65 @@ pub(crate) fn font(px: f64) -> TextStyle<'static> {
     (FONT_FAMILY, px).into_font().into()
 }
 
-/// One legend row: (x offset, trace index) per entry, and the row's total width in pixels.
-struct LegendRow {
-    entries: Vec<(i32, usize)>,
-    width_px: i32,
+/// One legend row: (x offset, entry index) per entry, and the row's total width in pixels.
+pub(crate) struct LegendRow {
+    pub(crate) entries: Vec<(i32, usize)>,
+    pub(crate) width_px: i32,
 }
 
-/// Width of `text` in the legend font, measured with the bundled font.
-fn legend_text_px(text: &str) -> i32 {
-    FontDesc::new(
-        FontFamily::Name(FONT_FAMILY),
-        LEGEND_FONT_PX,
-        FontStyle::Normal,
-    )
-    .box_size(text)
-    .map_or(0, |(w, _)| w as i32)
+/// How a figure's legend is laid out: each entry is a swatch, a gap and its label; entries
+/// are separated by `entry_gap_px` and wrap into rows no wider than `usable_px`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LegendStyle {
+    pub(crate) usable_px: i32,
+    pub(crate) font_px: f64,
+    pub(crate) swatch_px: i32,
+    pub(crate) gap_px: i32,
+    pub(crate) entry_gap_px: i32,
 }
 
-/// Legend entries grouped into rows that fit the figure width. Needs the font registered.
-fn legend_layout(traces: &[Trace]) -> Vec<LegendRow> {
-    let usable = WIDTH_PX as i32 - 40;
+/// Width of `text` at `px` pixels in the bundled font. Needs the font registered.
+pub(crate) fn text_px(text: &str, px: f64) -> i32 {
+    FontDesc::new(FontFamily::Name(FONT_FAMILY), px, FontStyle::Normal)
+        .box_size(text)
+        .map_or(0, |(w, _)| w as i32)
+}
+
+/// Legend entries grouped into rows that fit the style's width. Needs the font registered.
+pub(crate) fn legend_rows<'a>(
+    labels: impl IntoIterator<Item = &'a str>,
+    style: &LegendStyle,
+) -> Vec<LegendRow> {
     let mut rows: Vec<LegendRow> = Vec::new();
-    for (i, trace) in traces.iter().enumerate() {
-        let entry = LEGEND_SWATCH_PX + LEGEND_GAP_PX + legend_text_px(trace.label);
-        let start_new_row = rows
-            .last()
-            .is_none_or(|row| row.width_px + LEGEND_ENTRY_GAP_PX + entry > usable);
-        if start_new_row {
-            rows.push(LegendRow {
+    for (i, label) in labels.into_iter().enumerate() {
+        let entry = style.swatch_px + style.gap_px + text_px(label, style.font_px);
+        match rows.last_mut() {
+            Some(row) if row.width_px + style.entry_gap_px + entry <= style.usable_px => {
+                let x = row.width_px + style.entry_gap_px;
+                row.entries.push((x, i));
+                row.width_px = x + entry;
+            }
+            _ => rows.push(LegendRow {
                 entries: vec![(0, i)],
                 width_px: entry,
-            });
-        } else if let Some(row) = rows.last_mut() {
-            let x = row.width_px + LEGEND_ENTRY_GAP_PX;
-            row.entries.push((x, i));
-            row.width_px = x + entry;
+            }),
         }
     }
     rows
+}
+
+/// This module's legends (the run figures).
+const LEGEND: LegendStyle = LegendStyle {
+    usable_px: WIDTH_PX as i32 - 40,
+    font_px: LEGEND_FONT_PX,
+    swatch_px: LEGEND_SWATCH_PX,
+    gap_px: LEGEND_GAP_PX,
+    entry_gap_px: LEGEND_ENTRY_GAP_PX,
+};
+
+/// Legend rows of the traces' labels.
+fn legend_layout(traces: &[Trace]) -> Vec<LegendRow> {
+    legend_rows(traces.iter().map(|t| t.label), &LEGEND)
 }
 
 pub(crate) fn msg<E: std::fmt::Display>(e: E) -> String {

@@ -21,13 +21,14 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{FontDesc, FontFamily, FontStyle};
 
 use upright_fuzzy::model::{FuzzySystem, TermFunction};
 use upright_fuzzy::system::{grade, Membership, SetOrder, SystemKind};
 use upright_fuzzy::{LowerMembership, Shape};
 
-use crate::figures::{colour, ensure_font, font, format_of, msg, FigureError, Format, FONT_FAMILY};
+use crate::figures::{
+    colour, ensure_font, font, format_of, msg, FigureError, Format, LegendRow, LegendStyle,
+};
 
 /// Intervals each membership function is sampled on over its variable's range (the shapes'
 /// corner points are added, so peaks and feet of piecewise-linear sets are exact).
@@ -173,29 +174,18 @@ fn nonzero_runs(points: &[(f64, f64)], x_span: f64) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-fn text_px(text: &str, px: f64) -> i32 {
-    FontDesc::new(FontFamily::Name(FONT_FAMILY), px, FontStyle::Normal)
-        .box_size(text)
-        .map_or(0, |(w, _)| w as i32)
-}
+/// The membership-function panels' legends.
+const LEGEND: LegendStyle = LegendStyle {
+    usable_px: WIDTH_PX as i32 - 60,
+    font_px: LEGEND_FONT_PX,
+    swatch_px: LEGEND_SWATCH_PX,
+    gap_px: LEGEND_GAP_PX,
+    entry_gap_px: LEGEND_ENTRY_GAP_PX,
+};
 
-/// Legend entries grouped into rows that fit the width: per row, (x offset, entry index) and
-/// the row's width. Needs the font registered.
-fn legend_rows(labels: &[String]) -> Vec<(Vec<(i32, usize)>, i32)> {
-    let usable = WIDTH_PX as i32 - 60;
-    let mut rows: Vec<(Vec<(i32, usize)>, i32)> = Vec::new();
-    for (i, label) in labels.iter().enumerate() {
-        let entry = LEGEND_SWATCH_PX + LEGEND_GAP_PX + text_px(label, LEGEND_FONT_PX);
-        match rows.last_mut() {
-            Some((entries, width)) if *width + LEGEND_ENTRY_GAP_PX + entry <= usable => {
-                let x = *width + LEGEND_ENTRY_GAP_PX;
-                entries.push((x, i));
-                *width = x + entry;
-            }
-            _ => rows.push((vec![(0, i)], entry)),
-        }
-    }
-    rows
+/// Legend entries grouped into rows that fit the width. Needs the font registered.
+fn legend_rows(labels: &[String]) -> LegendLayout {
+    crate::figures::legend_rows(labels.iter().map(String::as_str), &LEGEND)
 }
 
 fn draw_centred_text<DB: DrawingBackend>(
@@ -420,7 +410,7 @@ pub fn plot_membership_functions(
     result.map_err(drawing_error(path))
 }
 
-type LegendLayout = Vec<(Vec<(i32, usize)>, i32)>;
+type LegendLayout = Vec<LegendRow>;
 
 struct MfFigure<'a> {
     title: &'a str,
@@ -458,11 +448,11 @@ fn draw_mf_legend<DB: DrawingBackend>(
     panel: &Panel,
     rows: &LegendLayout,
 ) -> Result<(), String> {
-    for (r, (entries, width)) in rows.iter().enumerate() {
-        let left = ((WIDTH_PX as i32 - width) / 2).max(10);
+    for (r, row) in rows.iter().enumerate() {
+        let left = ((WIDTH_PX as i32 - row.width_px) / 2).max(10);
         let y =
             r as i32 * LEGEND_ROW_PX as i32 + LEGEND_ROW_PX as i32 / 2 + LEGEND_PAD_PX as i32 - 2;
-        for &(x, i) in entries {
+        for &(x, i) in &row.entries {
             let x = left + x;
             let (name, c, curve) = &panel.terms[i];
             let c = colour(*c);

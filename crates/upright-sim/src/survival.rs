@@ -42,10 +42,11 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{FontDesc, FontFamily, FontStyle};
 use serde::{Deserialize, Serialize};
 
-use crate::figures::{colour, ensure_font, font, format_of, msg, FigureError, Format};
+use crate::figures::{
+    colour, ensure_font, font, format_of, msg, FigureError, Format, LegendRow, LegendStyle,
+};
 use crate::monte_carlo::TrialOutcome;
 
 /// z of a two-sided 95 % normal interval, Φ⁻¹(0.975) (as scipy's `norm.ppf(0.975)`).
@@ -403,32 +404,18 @@ const LEGEND_SWATCH_PX: i32 = 32;
 const LEGEND_GAP_PX: i32 = 8;
 const LEGEND_ENTRY_GAP_PX: i32 = 36;
 
-fn text_px(text: &str, px: f64) -> i32 {
-    FontDesc::new(
-        FontFamily::Name(crate::figures::FONT_FAMILY),
-        px,
-        FontStyle::Normal,
-    )
-    .box_size(text)
-    .map_or(0, |(w, _)| w as i32)
-}
+/// The survival figure's legend.
+const LEGEND: LegendStyle = LegendStyle {
+    usable_px: WIDTH_PX as i32 - 40,
+    font_px: 18.0,
+    swatch_px: LEGEND_SWATCH_PX,
+    gap_px: LEGEND_GAP_PX,
+    entry_gap_px: LEGEND_ENTRY_GAP_PX,
+};
 
 /// Legend rows: per row, its entries (x offset, curve index) and width.
-fn legend_rows(curves: &[SurvivalTrace]) -> Vec<(Vec<(i32, usize)>, i32)> {
-    let usable = WIDTH_PX as i32 - 40;
-    let mut rows: Vec<(Vec<(i32, usize)>, i32)> = Vec::new();
-    for (i, c) in curves.iter().enumerate() {
-        let entry = LEGEND_SWATCH_PX + LEGEND_GAP_PX + text_px(c.label, 18.0);
-        match rows.last_mut() {
-            Some((entries, width)) if *width + LEGEND_ENTRY_GAP_PX + entry <= usable => {
-                let x = *width + LEGEND_ENTRY_GAP_PX;
-                entries.push((x, i));
-                *width = x + entry;
-            }
-            _ => rows.push((vec![(0, i)], entry)),
-        }
-    }
-    rows
+fn legend_rows(curves: &[SurvivalTrace]) -> Vec<LegendRow> {
+    crate::figures::legend_rows(curves.iter().map(|c| c.label), &LEGEND)
 }
 
 /// Draws Kaplan–Meier curves as in a clinical survival plot: one step line per curve with its
@@ -495,7 +482,7 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     title: &str,
     curves: &[SurvivalTrace],
-    rows: &[(Vec<(i32, usize)>, i32)],
+    rows: &[LegendRow],
     t_max: f64,
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(msg)?;
@@ -509,10 +496,10 @@ fn draw<DB: DrawingBackend>(
         .map_err(msg)?;
     let legend_px = rows.len().max(1) as u32 * LEGEND_ROW_PX + 10;
     let (legend, plot) = rest.split_vertically(legend_px);
-    for (r, (entries, width)) in rows.iter().enumerate() {
-        let left = ((WIDTH_PX as i32 - width) / 2).max(10);
+    for (r, row) in rows.iter().enumerate() {
+        let left = ((WIDTH_PX as i32 - row.width_px) / 2).max(10);
         let y = r as i32 * LEGEND_ROW_PX as i32 + LEGEND_ROW_PX as i32 / 2 + 4;
-        for &(x, i) in entries {
+        for &(x, i) in &row.entries {
             let x = left + x;
             legend
                 .draw(&Rectangle::new(
