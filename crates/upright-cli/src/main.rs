@@ -989,16 +989,6 @@ fn envelope(config: &Config, args: EnvelopeArgs) -> Result<()> {
     if let Some(p) = args.payload_kg {
         options.payloads_kg = payload_list(p)?;
     }
-    // Initial angles are searched up to just inside the configured fall angle.
-    options.max_angle_deg = options
-        .max_angle_deg
-        .min(config.simulation.fall_angle_deg - 1.0);
-    if options.max_angle_deg <= options.tolerance_deg {
-        bail!(
-            "simulation.fall_angle_deg = {} leaves no initial angle to search",
-            config.simulation.fall_angle_deg
-        );
-    }
     if let Some(f) = args.floor {
         options.floor = floor_preset(f);
     }

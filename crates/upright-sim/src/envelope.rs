@@ -59,7 +59,8 @@ pub struct EnvelopeOptions {
     pub run_s: f64,
     /// Seed of the floor profile.
     pub seed: u64,
-    /// Angle search range upper end (deg).
+    /// Angle search range upper end (deg); the search also stops 1° inside the configured fall
+    /// angle.
     pub max_angle_deg: f64,
     /// Push search range upper end (N·s).
     pub max_push_n_s: f64,
@@ -175,6 +176,20 @@ pub fn run_envelope(
     config: &Config,
     options: &EnvelopeOptions,
 ) -> Result<Vec<EnvelopeRow>, SimError> {
+    // Initial angles are searched up to just inside the configured fall angle (a start beyond
+    // it is refused by the runner).
+    let max_angle_deg = options
+        .max_angle_deg
+        .min(config.simulation.fall_angle_deg - 1.0);
+    if max_angle_deg <= options.tolerance_deg {
+        return Err(SimError::Component {
+            component: "envelope",
+            message: format!(
+                "simulation.fall_angle_deg = {} leaves no initial angle to search",
+                config.simulation.fall_angle_deg
+            ),
+        });
+    }
     let cells: Vec<(ControllerKind, f64)> = options
         .controllers
         .iter()
@@ -193,10 +208,8 @@ pub fn run_envelope(
                     false
                 }
             };
-            let angle = bisect_max(0.0, options.max_angle_deg, options.tolerance_deg, |a| {
-                probe(a, 0.0)
-            })
-            .unwrap_or(0.0);
+            let angle = bisect_max(0.0, max_angle_deg, options.tolerance_deg, |a| probe(a, 0.0))
+                .unwrap_or(0.0);
             let push = bisect_max(0.0, options.max_push_n_s, options.tolerance_n_s, |p| {
                 probe(0.0, p)
             })
@@ -209,7 +222,7 @@ pub fn run_envelope(
                 payload_kg: payload,
                 max_initial_angle_deg: angle,
                 max_push_n_s: push,
-                max_initial_angle_censored: angle >= options.max_angle_deg,
+                max_initial_angle_censored: angle >= max_angle_deg,
                 max_push_censored: push >= options.max_push_n_s,
             })
         })
@@ -435,6 +448,24 @@ mod tests {
                 assert!(peak > 0.5, "the push moved the chair ({peak}°)");
             }
         }
+    }
+
+    /// A fall angle below the default search range narrows the search instead of starting runs
+    /// the runner refuses.
+    #[test]
+    fn the_angle_search_stays_inside_the_configured_fall_angle() {
+        let mut config = Config::default();
+        config.simulation.fall_angle_deg = 45.0;
+        let options = EnvelopeOptions {
+            controllers: vec![ControllerKind::Upright],
+            payloads_kg: vec![0.0],
+            ..EnvelopeOptions::quick()
+        };
+        let rows = run_envelope(&config, &options).unwrap();
+        assert!(rows[0].max_initial_angle_deg < 45.0, "{:?}", rows[0]);
+        assert!(rows[0].max_initial_angle_deg > 20.0, "{:?}", rows[0]);
+        config.simulation.fall_angle_deg = 1.5;
+        assert!(run_envelope(&config, &options).is_err());
     }
 
     #[test]

@@ -376,9 +376,8 @@ pub fn table(report: &FloorsReport) -> String {
     }
     for v in paper_claims(&report.rows) {
         s += &format!(
-            "payload {:.0} kg — the paper's claims: carpet > cement > tile ({} mean time to fall): {}; type-2 ≥ type-1 on every floor: {}\n",
+            "payload {:.0} kg — the paper's claims: carpet > cement > tile (type-1 and type-2 mean time to fall): {}; type-2 ≥ type-1 on every floor: {}\n",
             v.payload_kg,
-            v.controller_note,
             yes_no(v.floor_order),
             yes_no(v.type2_at_least_type1),
         );
@@ -399,8 +398,6 @@ fn yes_no(v: Option<bool>) -> &'static str {
 pub struct PaperClaims {
     /// Payload (kg).
     pub payload_kg: f64,
-    /// Which controllers the ordering was checked for.
-    pub controller_note: &'static str,
     /// Mean time to fall carpet > cement > tile for type-1 and for type-2.
     pub floor_order: Option<bool>,
     /// Type-2's mean time to fall ≥ type-1's on each floor.
@@ -443,7 +440,6 @@ pub fn paper_claims(rows: &[FloorRow]) -> Vec<PaperClaims> {
                 .map(|v| v.iter().all(|&b| b));
             PaperClaims {
                 payload_kg: p,
-                controller_note: "type-1 and type-2",
                 floor_order: order,
                 type2_at_least_type1: type2,
             }
