@@ -405,7 +405,12 @@ pub fn table(report: &FloorsReport) -> String {
                 .map_or("—".to_string(), |v| format!("{v:.0}")),
         );
     }
-    for v in paper_claims(&report.rows) {
+    // Nothing to say where neither claim can be checked (the paper's controllers were not run,
+    // or not on all three floors).
+    for v in paper_claims(&report.rows)
+        .into_iter()
+        .filter(|v| v.floor_order.is_some() || v.type2_at_least_type1.is_some())
+    {
         s += &format!(
             "payload {:.0} kg — the paper's claims: carpet > cement > tile (type-1 and type-2 mean time to fall): {}; type-2 ≥ type-1 on every floor: {}\n",
             v.payload_kg,
@@ -604,6 +609,26 @@ mod tests {
         assert_eq!(paper_claims(&censored)[0].type2_at_least_type1, Some(true));
         // A missing floor cannot be judged.
         assert_eq!(paper_claims(&paper[..4])[0].floor_order, None);
+        // The table states the claims only where one can be checked.
+        let report = |rows: Vec<FloorRow>| FloorsReport {
+            rows,
+            wall_s: 1.0,
+            simulated_s: 1.0,
+            threads: 1,
+            duration_s: 120.0,
+        };
+        let full = table(&report(paper.clone()));
+        assert!(
+            full.contains("carpet > cement > tile (type-1 and type-2 mean time to fall): holds")
+        );
+        let only_upright: Vec<FloorRow> = paper
+            .iter()
+            .map(|r| FloorRow {
+                controller: "upright".into(),
+                ..r.clone()
+            })
+            .collect();
+        assert!(!table(&report(only_upright)).contains("the paper's claims"));
     }
 
     use super::*;
