@@ -330,6 +330,40 @@ struct FloorsArgs {
 }
 
 #[derive(clap::Args)]
+struct FloorMapArgs {
+    /// Seated payload (kg); 30 kg is where the paper's controllers fall at tens of seconds.
+    #[arg(long)]
+    payload_kg: Option<f64>,
+    /// Trials per cell and controller.
+    #[arg(long)]
+    trials: Option<u64>,
+    /// Censoring time of a trial (s).
+    #[arg(long)]
+    duration_s: Option<f64>,
+    /// A 2 × 2 map of 4 trials × 10 s (a smoke test, not a result).
+    #[arg(long)]
+    quick: bool,
+    /// Rolling-resistance levels, comma-separated, ascending (default
+    /// 0.005,0.0075,0.0097,0.0116,0.0157,0.0218,0.03).
+    #[arg(long, value_delimiter = ',')]
+    crr: Option<Vec<f64>>,
+    /// Roughness levels G_d(n0) in m³, comma-separated, ascending (default
+    /// 0.5e-6,2e-6,8e-6,16e-6,32e-6).
+    #[arg(long, value_delimiter = ',')]
+    gd_n0_m3: Option<Vec<f64>>,
+    /// Master seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: all cores); the map does not depend on it.
+    #[arg(long, value_parser = worker_threads)]
+    threads: Option<usize>,
+    /// Print {payload_kg, trials, duration_s, seed, crr, gd_n0_m3, type1_mean_s, type2_mean_s,
+    /// traction_check, verdicts} instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(clap::Args)]
 struct EnvelopeArgs {
     /// Print {"rows":[{"controller","payload_kg","max_initial_angle_deg","max_push_n_s",
     /// "max_initial_angle_censored","max_push_censored"}]} (censored: the search limit itself
@@ -453,6 +487,12 @@ enum Command {
     /// Table-4 filter, upright through its own); times to fall
     /// beside the paper's averages, Kaplan–Meier curves and example runs into --out.
     Floors(FloorsArgs),
+    /// Whether any floor parameters in their published ranges give the paper's floor ordering:
+    /// type-1's and type-2's mean time to fall (the paper's filter, the chair as built) over
+    /// rolling resistance × roughness, then every assignment of map cells to carpet, cement and
+    /// tile that the published relations allow, judged against issue 6's requirement
+    /// (carpet > cement > tile for each, type-2 ≥ type-1 on each floor).
+    FloorMap(FloorMapArgs),
     /// The robustness envelope (issue 6 item 8): for type1, type2, lqr and upright and each
     /// payload (0, 25, 50, 75, 100 kg), the largest recoverable initial angle and the largest
     /// survivable push at the seat, by bisection (chair as built on cement, true states, 10 s
@@ -1085,6 +1125,51 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
     Ok(())
 }
 
+fn floor_map(config: &Config, args: FloorMapArgs) -> Result<()> {
+    use upright_sim::floor_map::{self as fm, FloorMapOptions};
+    let mut o = if args.quick {
+        FloorMapOptions::quick()
+    } else {
+        FloorMapOptions::default()
+    };
+    if let Some(p) = args.payload_kg {
+        o.payload_kg = payload_list(vec![p])?[0];
+    }
+    if let Some(n) = args.trials {
+        o.trials = n;
+    }
+    if let Some(d) = args.duration_s {
+        o.duration_s = d;
+    }
+    if let Some(c) = args.crr {
+        o.crr = c;
+    }
+    if let Some(g) = args.gd_n0_m3 {
+        o.gd_n0_m3 = g;
+    }
+    o.seed = args.seed;
+    o.threads = args.threads;
+    o.check()
+        .map_err(|e| anyhow::anyhow!("--{}", e.to_string().replacen('_', "-", 2)))?;
+    // Two controllers per cell, and the traction check's two cells.
+    let cells = (o.crr.len() * o.gd_n0_m3.len() + 2) as u64;
+    let bar = indicatif::ProgressBar::new(2 * o.trials * cells);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let hook = |_: u64| bar.inc(1);
+    let map = fm::run_floor_map(config, &o, Some(&hook))?;
+    bar.finish_and_clear();
+    if args.json {
+        outln!("{}", serde_json::to_string(&map.to_json())?);
+    } else {
+        out!("{}", map.table());
+        outln!("{:.1} s wall", map.wall_s);
+    }
+    Ok(())
+}
+
 fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|c| {
         c.downcast_ref::<std::io::Error>()
@@ -1114,6 +1199,7 @@ fn main() -> ExitCode {
             }
             Command::Bench { json, quick } => bench(&config, json, quick),
             Command::Floors(args) => floors(&config, args),
+            Command::FloorMap(args) => floor_map(&config, args),
             Command::Envelope(args) => envelope(&config, args),
             Command::Reproduce { out, quick, json } => reproduce(&config, &out, quick, json),
             Command::Calibrate {

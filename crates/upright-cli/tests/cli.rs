@@ -979,6 +979,58 @@ fn floors_quick_json_has_the_documented_rows_and_is_thread_independent() {
     }
 }
 
+/// `floor-map --quick`: the documented JSON, the same on 1 and 2 threads, and a verdict whose
+/// assignment count follows from the grid (one carpet/cement resistance pair, 0.0218 over
+/// 0.0097, × the 4 roughness triples of 2 levels in the paper's order, 2³ in any order).
+#[test]
+fn floor_map_quick_json_is_documented_and_thread_independent() {
+    let run = |threads: &str| {
+        let o = upright(&["floor-map", "--quick", "--json", "--threads", threads]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let one = run("1");
+    assert_eq!(one, run("2"), "1 and 2 threads must print the same JSON");
+    let v: Value = serde_json::from_str(&one).expect("JSON");
+    for k in [
+        "payload_kg",
+        "trials",
+        "duration_s",
+        "seed",
+        "crr",
+        "gd_n0_m3",
+        "type1_mean_s",
+        "type2_mean_s",
+        "traction_check",
+        "verdicts",
+    ] {
+        assert!(v.get(k).is_some(), "{k} missing in {v}");
+    }
+    assert_eq!(v["type1_mean_s"].as_array().map(Vec::len), Some(2));
+    for row in v["type2_mean_s"].as_array().unwrap() {
+        for m in row.as_array().unwrap() {
+            let m = m.as_f64().unwrap();
+            assert!(m > 0.0 && m <= 10.0 + 1e-9, "{v}");
+        }
+    }
+    assert_eq!(v["verdicts"][0]["paper_roughness"], true);
+    assert_eq!(v["verdicts"][0]["tried"], 4);
+    assert_eq!(v["verdicts"][1]["tried"], 8);
+    assert_eq!(v["traction_check"][0]["floor"], "carpet");
+}
+
+#[test]
+fn floor_map_rejects_bad_arguments_by_name() {
+    let err = fails(&["floor-map", "--quick", "--crr", "0.02,0.01"]);
+    assert!(err.contains("--crr"), "{err}");
+    let err = fails(&["floor-map", "--quick", "--gd-n0-m3", "nan"]);
+    assert!(err.contains("--gd-n0-m3"), "{err}");
+    let err = fails(&["floor-map", "--quick", "--trials", "0"]);
+    assert!(err.contains("--trials"), "{err}");
+    let err = fails(&["floor-map", "--quick", "--payload-kg=-5"]);
+    assert!(err.contains("payload"), "{err}");
+}
+
 #[test]
 fn floors_rejects_bad_arguments_with_a_message() {
     let out = Command::new(BIN)

@@ -81,23 +81,25 @@
 //!    89.9 / 86.1 / 81.2, 82.8 / 81.6 / 74.5 s), type-2 tile > cement > carpet (89.0 / 87.5 /
 //!    80.6, 92.4 / 91.0 / 86.3, 92.8 / 90.8 / 86.0 s), and type-2 ≥ type-1 holds on cement and
 //!    tile (and on carpet for seed 3 only).
-//! 5. **No floor parameters in their published ranges give the ordering.** Since the grip never
-//!    binds, the floors differ to these controllers only in rolling resistance and roughness, so
-//!    one map over those two decides the question. `examples/floor_map.rs` (`cargo run --release
-//!    -p upright-sim --example floor_map -- 30 200 120 SEED`: 30 kg, 200 trials × 120 s, about
-//!    5 minutes on 2 cores) maps both controllers' mean time to fall over C_rr 0.005–0.03 ×
-//!    G_d(n0) 0.5e-6–32e-6 m³ (7 × 5 cells on tile's traction; the same cell on carpet's and
-//!    cement's traction differs by ≤ 0.1 s). Both means fall as C_rr rises (seed 1, G_d 8e-6:
-//!    type-1 85.4 → 28.7 s, type-2 91.5 → 45.6 s); roughness lengthens type-1's and shortens
-//!    type-2's at every C_rr. Every published comparison on one chair has carpet rolling harder
-//!    than cement and tile (1.2–2.25×), so carpet would have to be rougher than cement for
-//!    type-1 to last longer on it and smoother for type-2. The example then tries every
-//!    assignment of grid cells to the three floors with carpet's C_rr 1.2–2.25× cement's,
-//!    tile's equal to cement's (3 % apart, below the grid's resolution), and any level for
-//!    cement (the level varies several-fold between chairs): none of 455 with the paper's
-//!    roughness order (carpet ≥ cement ≥ tile) and none of 1,625 with any roughness on any floor
-//!    meets both requirements, on seed 1 and on seed 2, nor at 35 kg (seed 1, where the means
-//!    are 6–45 s); the closest misses by 1.7 s (seed 1), 1.8 s (seed 2) and 1.2 s (35 kg).
+//! 5. **No floor parameters in their published ranges give the ordering.** Since the grip
+//!    hardly matters, the floors differ to these controllers only in rolling resistance and
+//!    roughness, so one map over those two decides the question. [`crate::floor_map`]
+//!    (`upright floor-map [--seed S]`: 30 kg, 200 trials × 120 s, 4 min 25 s on 2 cores) maps
+//!    both controllers' mean time to fall over C_rr 0.005–0.03 × G_d(n0) 0.5e-6–32e-6 m³
+//!    (7 × 5 cells on tile's traction). At the hardest-rolling, roughest cell (0.03, 32e-6),
+//!    where the chair moves most, carpet's and cement's traction give 45.7 / 32.0 and
+//!    45.7 / 32.4 s against tile's 44.7 / 32.0 s: the grip is worth about 1 s there. Both means
+//!    fall as C_rr rises (seed 1, G_d 8e-6: type-1 85.4 → 28.7 s, type-2 91.5 → 45.6 s);
+//!    roughness lengthens type-1's and shortens type-2's at every C_rr. Every published
+//!    comparison on one chair has carpet rolling harder than cement and tile (1.2–2.25×), so
+//!    carpet would have to be rougher than cement for type-1 to last longer on it and smoother
+//!    for type-2. The search then tries every assignment of grid cells to the three floors with
+//!    carpet's C_rr 1.2–2.25× cement's, tile's equal to cement's (3 % apart, below the grid's
+//!    resolution), and any level for cement (the level varies several-fold between chairs):
+//!    none of 455 with the paper's roughness order (carpet ≥ cement ≥ tile) and none of 1,625
+//!    with any roughness on any floor meets both requirements, on seed 1 and on seed 2, nor at
+//!    35 kg (seed 1, where the means are 6–45 s); the closest misses by 1.7 s (seed 1), 1.8 s
+//!    (seed 2) and 1.2 s (35 kg).
 //!
 //! So the paper's ordering, which it attributes to grip ("a slippery surface"), needs a
 //! mechanism that makes the controllers demand forces near μ m g, and nothing physical in

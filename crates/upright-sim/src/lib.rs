@@ -16,6 +16,7 @@ pub mod envelope;
 pub mod figures;
 pub mod fis_export;
 pub mod fis_figures;
+pub mod floor_map;
 pub mod floors;
 pub mod imu_log;
 pub mod metrics;
