@@ -98,7 +98,7 @@
 //!    resolution), and any level for cement (the level varies several-fold between chairs):
 //!    none of 455 with the paper's roughness order (carpet ≥ cement ≥ tile) and none of 1,625
 //!    with any roughness on any floor meets both requirements, on seed 1 and on seed 2, nor at
-//!    35 kg (seed 1, where the means are 6–45 s); the closest misses by 1.7 s (seed 1), 1.8 s
+//!    35 kg (seed 1, where the means are 5.5–43 s); the closest misses by 1.7 s (seed 1), 1.8 s
 //!    (seed 2) and 1.2 s (35 kg).
 //!
 //! So the paper's ordering, which it attributes to grip ("a slippery surface"), needs a
