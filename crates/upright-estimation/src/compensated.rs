@@ -112,8 +112,16 @@ impl<T: Real> TiltEstimator<T> for CompensatedTilt<T> {
             let raw = (v - last) / dt;
             let alpha = dt / (dt + self.tau);
             let a = alpha.mul_add(raw - self.acceleration, self.acceleration);
-            // A bound far beyond a chair (5 g) keeps a glitch from poisoning the angle.
-            let bound = T::from_f64(5.0) * self.g;
+            // Beyond about 1 g the wheel speed is a poor guide to the sensor's acceleration: the
+            // floor's grip caps a rolling chair's traction near μ g (μ ≤ 0.85 here), so faster
+            // changes are wheels spinning or skidding, or a shove briefer than this estimate
+            // (a 10 ms encoder difference, low-passed) can follow, and a wrong correction of
+            // atan(a/g) is then worst. Measured: a 20 N·s kick at the axle of the empty chair on
+            // tile drives the axle at ≈ 2 g for 50 ms and the catch asks for the tyres' full
+            // grip; with a 5 g bound the estimate ran 4–8° ahead and 2 of 6 runs fell (0 of 6
+            // on true states), with 1 g none fell (`upright_sim::envelope` tests). Skipping the
+            // accelerometer while |a| > 0.3 g or 0.5 g instead fell in 5 and 2 of 6.
+            let bound = self.g;
             self.acceleration = a.clamp_to(-bound, bound);
         }
         self.last_velocity = Some(v);

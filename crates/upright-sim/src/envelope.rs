@@ -460,6 +460,45 @@ mod tests {
         }
     }
 
+    /// A 20 N·s kick at the axle of the empty chair on tile drives the axle at ≈ 2 g for 50 ms,
+    /// and the catch asks for the tyres' full 212 N of grip: the design's filter must not be led
+    /// by the wheels' speed into a wrong tilt. With its acceleration compensation bounded at 5 g
+    /// instead of 1 g, seed 1 (+20 N·s) and seed 2 (−20 N·s) fell; true states survive all six.
+    /// (The estimate is still up to ~10° off for a few seconds after the kick: the bound limits
+    /// the damage, it does not detect the slip.)
+    #[test]
+    fn a_kick_at_the_axle_that_spins_the_wheels_does_not_topple_the_design() {
+        let config = Config::default();
+        for seed in [1, 2, 3] {
+            for impulse in [20.0, -20.0] {
+                let scenario = upright_with_chair_sensors(15.0, seed);
+                let chair = ChairScenario {
+                    floor: Some(FloorPreset::Tile),
+                    drivetrain: Some(true),
+                    payload_kg: Some(0.0),
+                    pushes: vec![Push {
+                        height_m: 0.0,
+                        ..Push::at_seat(3.0, impulse)
+                    }],
+                    ..ChairScenario::default()
+                };
+                let r = run_chair(&config, &scenario, &chair).unwrap();
+                assert!(
+                    r.metrics.time_to_fall_s.is_none(),
+                    "seed {seed}, {impulse} N·s at the axle: fell at {:?} s",
+                    r.metrics.time_to_fall_s
+                );
+                let end = r.series.theta_rad.last().unwrap().to_degrees();
+                let peak = max_abs(&r.series.theta_rad).to_degrees();
+                assert!(
+                    end.abs() < 2.0,
+                    "seed {seed}, {impulse} N·s: θ(8 s) = {end}°"
+                );
+                assert!(peak > 5.0, "the kick pitched the chair ({peak}°)");
+            }
+        }
+    }
+
     /// A user who leans and stays leaning moves the balance point: the improved design must tilt
     /// the chair back until the combined centre of mass is over the axle and then hold its
     /// place, not roll on (the earlier clamps on its position error and integral, 0.3 m and
