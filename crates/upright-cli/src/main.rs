@@ -1098,7 +1098,9 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
             P::name,
         )?;
     }
-    let total = o.trials * (o.floors.len() * o.controllers.len() * o.payloads_kg.len()) as u64;
+    let total = o
+        .trials
+        .saturating_mul((o.floors.len() * o.controllers.len() * o.payloads_kg.len()) as u64);
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
@@ -1133,27 +1135,41 @@ fn floor_map(config: &Config, args: FloorMapArgs) -> Result<()> {
         FloorMapOptions::default()
     };
     if let Some(p) = args.payload_kg {
-        o.payload_kg = payload_list(vec![p])?[0];
+        payload_list(vec![p])?;
+        o.payload_kg = p;
     }
     if let Some(n) = args.trials {
+        if n == 0 {
+            bail!("--trials must be at least 1");
+        }
         o.trials = n;
     }
     if let Some(d) = args.duration_s {
+        if !(d.is_finite() && d > 0.0) {
+            bail!("--duration-s must be finite and > 0");
+        }
         o.duration_s = d;
     }
+    let ascending = |v: &[f64]| {
+        v.iter().all(|x| x.is_finite() && *x >= 0.0) && v.windows(2).all(|w| w[0] < w[1])
+    };
     if let Some(c) = args.crr {
+        if !ascending(&c) {
+            bail!("--crr: rolling-resistance levels must be finite, >= 0 and ascending");
+        }
         o.crr = c;
     }
     if let Some(g) = args.gd_n0_m3 {
+        if !ascending(&g) {
+            bail!("--gd-n0-m3: roughness levels must be finite, >= 0 and ascending");
+        }
         o.gd_n0_m3 = g;
     }
     o.seed = args.seed;
     o.threads = args.threads;
-    o.check()
-        .map_err(|e| anyhow::anyhow!("--{}", e.to_string().replacen('_', "-", 2)))?;
     // Two controllers per cell, and the traction check's two cells.
     let cells = (o.crr.len() * o.gd_n0_m3.len() + 2) as u64;
-    let bar = indicatif::ProgressBar::new(2 * o.trials * cells);
+    let bar = indicatif::ProgressBar::new(o.trials.saturating_mul(2).saturating_mul(cells));
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),

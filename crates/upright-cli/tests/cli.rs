@@ -99,7 +99,18 @@ fn s(p: &Path) -> &str {
 #[test]
 fn help_of_the_tool_and_every_subcommand_exits_zero() {
     let top = ok(&["--help"]);
-    for sub in ["simulate", "estimate", "config", "bench", "fis"] {
+    for sub in [
+        "simulate",
+        "estimate",
+        "config",
+        "bench",
+        "fis",
+        "reproduce",
+        "calibrate",
+        "floors",
+        "floor-map",
+        "envelope",
+    ] {
         assert!(
             top.contains(sub),
             "top-level help does not list {sub}:\n{top}"
@@ -1027,6 +1038,8 @@ fn floor_map_rejects_bad_arguments_by_name() {
     assert!(err.contains("--gd-n0-m3"), "{err}");
     let err = fails(&["floor-map", "--quick", "--trials", "0"]);
     assert!(err.contains("--trials"), "{err}");
+    let err = fails(&["floor-map", "--quick", "--duration-s", "inf"]);
+    assert!(err.contains("--duration-s"), "{err}");
     let err = fails(&["floor-map", "--quick", "--payload-kg=-5"]);
     assert!(err.contains("payload"), "{err}");
 }
@@ -1238,7 +1251,7 @@ fn envelope_takes_its_conditions_from_the_command_line() {
     assert!(err.contains("--max-push-n-s"), "{err}");
     let err = fails(&["envelope", "--quick", "--controllers", "none"]);
     assert!(err.contains("--controllers"), "{err}");
-    for command in ["envelope", "floors"] {
+    for command in ["envelope", "floors", "floor-map"] {
         let err = fails(&[command, "--quick", "--threads", "0"]);
         assert!(err.contains("--threads"), "{command}: {err}");
     }

@@ -112,15 +112,13 @@ impl<T: Real> TiltEstimator<T> for CompensatedTilt<T> {
             let raw = (v - last) / dt;
             let alpha = dt / (dt + self.tau);
             let a = alpha.mul_add(raw - self.acceleration, self.acceleration);
-            // Beyond about 1 g the wheel speed is a poor guide to the sensor's acceleration: the
-            // floor's grip caps a rolling chair's traction near μ g (μ ≤ 0.85 here), so faster
-            // changes are wheels spinning or skidding, or a shove briefer than this estimate
-            // (a 10 ms encoder difference, low-passed) can follow, and a wrong correction of
-            // atan(a/g) is then worst. Measured: a 20 N·s kick at the axle of the empty chair on
-            // tile drives the axle at ≈ 2 g for 50 ms and the catch asks for the tyres' full
-            // grip; with a 5 g bound the estimate ran 4–8° ahead and 2 of 6 runs fell (0 of 6
-            // on true states), with 1 g none fell (`upright_sim::envelope` tests). Skipping the
-            // accelerometer while |a| > 0.3 g or 0.5 g instead fell in 5 and 2 of 6.
+            // A trade-off, measured rather than derived: beyond about 1 g the wheel speed is a
+            // poor guide to the sensor's acceleration (on a real floor the grip caps the
+            // traction near μ g, so such changes are mostly wheels spinning or skidding, or a
+            // shove too brief for a 10 ms encoder difference to follow), and a wrong correction
+            // of atan(a/g) does the most harm there. The price is an under-corrected reading
+            // while a hard catch swings the sensor beyond 1 g (h θ̈ is not capped by grip).
+            // The measurements behind 1 g are in `upright_sim::envelope`'s axle-kick test.
             let bound = self.g;
             self.acceleration = a.clamp_to(-bound, bound);
         }

@@ -492,7 +492,7 @@ mod tests {
                 let peak = max_abs(&r.series.theta_rad).to_degrees();
                 assert!(
                     end.abs() < 2.0,
-                    "seed {seed}, {impulse} N·s: θ(8 s) = {end}°"
+                    "seed {seed}, {impulse} N·s: θ(15 s) = {end}°"
                 );
                 assert!(peak > 5.0, "the kick pitched the chair ({peak}°)");
             }

@@ -176,6 +176,9 @@ pub fn run_floor_map(
         let mut c = config.clone();
         c.floor.rolling_resistance = Some(crr);
         c.floor.roughness_gd_n0_m3 = Some(gd);
+        // Each floor keeps its own traction: a configured `peak_mu` would give all three the
+        // same and make the traction check compare a floor with itself.
+        c.floor.peak_mu = None;
         let o = FloorsOptions {
             trials: options.trials,
             duration_s: options.duration_s,
@@ -239,7 +242,10 @@ pub fn run_floor_map(
 }
 
 /// Every assignment the published relations allow (module docs), judged on the means
-/// `t1[i][j]`, `t2[i][j]` at `crr[i]` and roughness level `j`.
+/// `t1[i][j]`, `t2[i][j]` at `crr[i]` and roughness level `j`; roughness levels must be
+/// ascending (the paper's order is checked on their indices). A map whose shape does not match
+/// `crr` gives no assignments. `closest` is the best feasible assignment if there is one, else
+/// the one with the largest margin.
 pub fn search_assignments(
     crr: &[f64],
     t1: &[Vec<f64>],
@@ -247,51 +253,62 @@ pub fn search_assignments(
     paper_roughness: bool,
 ) -> Verdict {
     let levels = t1.first().map_or(0, Vec::len);
-    let at = |t: &[Vec<f64>], (i, j): (usize, usize)| {
-        t.get(i).and_then(|r| r.get(j)).copied().unwrap_or(f64::NAN)
-    };
     let mut verdict = Verdict {
         paper_roughness,
         tried: 0,
         feasible: 0,
         closest: None,
     };
-    for (k, &c_cement) in crr.iter().enumerate() {
-        for (kc, &c_carpet) in crr.iter().enumerate() {
+    let shaped = |t: &[Vec<f64>]| t.len() == crr.len() && t.iter().all(|r| r.len() == levels);
+    if !(shaped(t1) && shaped(t2)) {
+        return verdict;
+    }
+    let at = |t: &[Vec<f64>], (i, j): (usize, usize)| t[i][j];
+    let mut best_feasible = false;
+    for (i_cement, &c_cement) in crr.iter().enumerate() {
+        for (i_carpet, &c_carpet) in crr.iter().enumerate() {
             let ratio = c_carpet / c_cement;
             if !(CARPET_OVER_CEMENT.0..=CARPET_OVER_CEMENT.1).contains(&ratio) {
                 continue;
             }
-            for gc in 0..levels {
-                for gm in 0..levels {
-                    for gt in 0..levels {
-                        if paper_roughness && !(gc >= gm && gm >= gt) {
+            for j_carpet in 0..levels {
+                for j_cement in 0..levels {
+                    for j_tile in 0..levels {
+                        if paper_roughness && !(j_carpet >= j_cement && j_cement >= j_tile) {
                             continue;
                         }
                         verdict.tried += 1;
-                        let (carpet, cement, tile) = ((kc, gc), (k, gm), (k, gt));
-                        let order = [
+                        let carpet = (i_carpet, j_carpet);
+                        let cement = (i_cement, j_cement);
+                        let tile = (i_cement, j_tile);
+                        let floor_gaps = [
                             at(t1, carpet) - at(t1, cement),
                             at(t1, cement) - at(t1, tile),
                             at(t2, carpet) - at(t2, cement),
                             at(t2, cement) - at(t2, tile),
                         ];
-                        let type2 = [
+                        let type2_gains = [
                             at(t2, carpet) - at(t1, carpet),
                             at(t2, cement) - at(t1, cement),
                             at(t2, tile) - at(t1, tile),
                         ];
                         // The floor orderings are strict (the paper's averages differ); type-2
                         // may tie type-1.
-                        if order.iter().all(|&d| d > 0.0) && type2.iter().all(|&d| d >= 0.0) {
-                            verdict.feasible += 1;
-                        }
-                        let margin_s = order
+                        let feasible = floor_gaps.iter().all(|&d| d > 0.0)
+                            && type2_gains.iter().all(|&d| d >= 0.0);
+                        verdict.feasible += usize::from(feasible);
+                        // NaN (a broken mean) counts as the worst margin, never the best.
+                        let margin_s = floor_gaps
                             .iter()
-                            .chain(&type2)
-                            .copied()
+                            .chain(&type2_gains)
+                            .map(|&d| if d.is_nan() { f64::NEG_INFINITY } else { d })
                             .fold(f64::INFINITY, f64::min);
-                        if verdict.closest.is_none_or(|b| margin_s > b.margin_s) {
+                        let better = match verdict.closest {
+                            None => true,
+                            Some(b) => (feasible, margin_s) > (best_feasible, b.margin_s),
+                        };
+                        if better {
+                            best_feasible = feasible;
                             verdict.closest = Some(Assignment {
                                 carpet,
                                 cement,
@@ -449,6 +466,29 @@ mod tests {
         assert_eq!(paper.feasible, PAIRS * 20);
         assert_eq!(any.feasible, PAIRS * 50);
         assert!(paper.closest.is_some_and(|a| a.margin_s >= 1.0));
+    }
+
+    #[test]
+    fn a_feasible_tie_outranks_an_infeasible_tie_and_a_misshapen_map_gives_nothing() {
+        // Every run censored: all means tie at the duration, so no floor ordering holds, and
+        // every margin is 0. Then make one assignment feasible with a type-2 tie (margin 0):
+        // carpet at the top resistance level, cement above tile in roughness.
+        let mut t = map(|_, _| 120.0);
+        for (j, v) in t[6].iter_mut().enumerate() {
+            *v = 130.0 + j as f64;
+        }
+        t[5][1] = 121.0;
+        let v = search_assignments(&DEFAULT_CRR, &t, &t, true);
+        assert!(v.feasible > 0, "{v:?}");
+        let a = v.closest.unwrap();
+        assert_eq!(a.margin_s, 0.0);
+        assert_eq!((a.carpet.0, a.cement, a.tile), (6, (5, 1), (5, 0)), "{a:?}");
+        // A map that does not match the levels is not searched.
+        let short = &t[..3];
+        assert_eq!(
+            search_assignments(&DEFAULT_CRR, short, short, false).tried,
+            0
+        );
     }
 
     #[test]
