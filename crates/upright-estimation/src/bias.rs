@@ -153,6 +153,23 @@ impl<T: Real> TiltKalmanBias<T> {
     /// Takes one sample (gyro rate in rad/s, accelerometer angle in rad) and returns the new
     /// estimate, whose rate is the bias-corrected gyro reading.
     pub fn update(&mut self, gyro_rad_s: T, accel_angle_rad: T) -> Estimate<T> {
+        self.update_with_extra_variance(gyro_rad_s, accel_angle_rad, T::ZERO)
+    }
+
+    /// [`TiltKalmanBias::update`] with `extra_rad2` (≥ 0; anything else counts as 0) added to R
+    /// for this sample only: for a reading known to be worse than usual, such as an
+    /// accelerometer angle corrected for a large acceleration.
+    pub fn update_with_extra_variance(
+        &mut self,
+        gyro_rad_s: T,
+        accel_angle_rad: T,
+        extra_rad2: T,
+    ) -> Estimate<T> {
+        let r = if extra_rad2.is_finite() && extra_rad2 > T::ZERO {
+            self.r + extra_rad2
+        } else {
+            self.r
+        };
         let screened = Screened::new(gyro_rad_s, accel_angle_rad);
         let dt = self.dt;
         let (p00, p01, p11) = (self.p00, self.p01, self.p11);
@@ -180,7 +197,7 @@ impl<T: Real> TiltKalmanBias<T> {
         // Correction.
         self.gain = match screened.accel {
             Some(accel) => {
-                let s = self.p00 + self.r;
+                let s = self.p00 + r;
                 let k0 = self.p00 / s;
                 let k1 = if screened.gyro.is_some() {
                     self.p01 / s
@@ -193,7 +210,7 @@ impl<T: Real> TiltKalmanBias<T> {
                 self.bias = k1
                     .mul_add(innovation, self.bias)
                     .clamp_to(-max_bias, max_bias);
-                self.joseph_update(k0, k1);
+                self.joseph_update(k0, k1, r);
                 [k0, k1]
             }
             None => [T::ZERO; 2],
@@ -209,8 +226,8 @@ impl<T: Real> TiltKalmanBias<T> {
 
     /// P = (I − KH) P (I − KH)ᵀ + K R Kᵀ with H = [1, 0]; valid for any gain, so also for the
     /// frozen-bias gain [k0, 0].
-    fn joseph_update(&mut self, k0: T, k1: T) {
-        let (p00, p01, p11, r) = (self.p00, self.p01, self.p11, self.r);
+    fn joseph_update(&mut self, k0: T, k1: T, r: T) {
+        let (p00, p01, p11) = (self.p00, self.p01, self.p11);
         let a = T::ONE - k0;
         self.p00 = a * a * p00 + k0 * k0 * r;
         self.p01 = a * (p01 - k1 * p00) + k0 * k1 * r;

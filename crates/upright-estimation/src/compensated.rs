@@ -30,6 +30,15 @@ pub struct CompensatedTilt<T> {
     acceleration: T,
 }
 
+/// The compensation's own error, as a fraction of the correction it makes: each reading's R is
+/// raised by `(0.3 · atan(â/g))²`. The correction comes from a differentiated, low-passed wheel
+/// speed, which lags a fast change and misreads a spinning wheel, so the larger the correction
+/// the less the corrected reading is worth (the paper's Table-4 schedule makes the same
+/// judgement on the gyro rate). Measured on the chair's sensors: with R fixed, a 20 N·s kick
+/// at the axle of the empty chair on tile fell in 2 of 6 runs once the gyro's wide output was
+/// read; with this, none (`upright_sim::envelope` tests); 1.0 in place of 0.3 changed little.
+pub const COMPENSATION_UNCERTAINTY: f64 = 0.3;
+
 impl<T: Real> CompensatedTilt<T> {
     /// A filter at sample time `dt` (s) with `noise` (degree units, as [`TiltKalmanBias`]),
     /// starting at `initial_angle` (rad) with the given variances, for an accelerometer
@@ -87,8 +96,11 @@ impl<T: Real> CompensatedTilt<T> {
 
 impl<T: Real> TiltEstimator<T> for CompensatedTilt<T> {
     fn update(&mut self, gyro_rad_s: T, accel_angle_rad: T) -> Estimate<T> {
-        let corrected = accel_angle_rad + self.correction();
-        self.inner.update(gyro_rad_s, corrected)
+        let correction = self.correction();
+        let corrected = accel_angle_rad + correction;
+        let spread = T::from_f64(COMPENSATION_UNCERTAINTY) * correction;
+        self.inner
+            .update_with_extra_variance(gyro_rad_s, corrected, spread * spread)
     }
     fn angle(&self) -> T {
         self.inner.angle()
@@ -174,6 +186,40 @@ mod tests {
             comp.update(0.0, reading(0.1, 0.0));
         }
         assert!((comp.angle() - 0.1).abs() < 1e-2, "{}", comp.angle());
+    }
+
+    /// Wheels spinning up at 3 g under a chair that is still and upright: the compensation
+    /// (bounded at 1 g) is 45° wrong, and the filter must hardly follow it. R is raised by
+    /// (0.3 × 45°)² for those readings; the plain two-state filter given the same corrected
+    /// readings moves more than ten times further (measured: 20.3° against 0.40°).
+    #[test]
+    fn a_large_correction_is_trusted_less() {
+        let noise = BiasNoise {
+            q_rate: 0.01,
+            q_bias: 1e-4,
+            r: 2.0,
+        };
+        let mut comp =
+            CompensatedTilt::new(0.01, noise, 0.0, 1e-4, 1e-4, 0.25, 9.81, 0.01).unwrap();
+        let mut plain = TiltKalmanBias::new(0.01, noise, 0.0, 1e-4, 1e-4).unwrap();
+        let mut v = 0.0;
+        for k in 0..50 {
+            v += 3.0 * 9.81 * 1e-3;
+            comp.observe_motion(v, 0.0, 1e-3);
+            if k % 10 == 9 {
+                let corrected = comp.correction();
+                comp.update(0.0, 0.0);
+                plain.update(0.0, corrected);
+            }
+        }
+        assert!(
+            (comp.correction() - core::f64::consts::FRAC_PI_4).abs() < 1e-6,
+            "{}",
+            comp.correction()
+        );
+        let (c, p) = (comp.angle().to_degrees(), plain.angle().to_degrees());
+        assert!(c.abs() < 1.0, "compensated filter moved {c}°, plain {p}°");
+        assert!(p.abs() > 10.0 * c.abs(), "plain {p}°, compensated {c}°");
     }
 
     #[test]

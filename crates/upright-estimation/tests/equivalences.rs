@@ -87,3 +87,37 @@ fn every_filter_works_behind_the_trait() {
         assert!((f.angle() - 0.05).abs() < 1e-3, "{}", f.angle());
     }
 }
+
+/// A zero extra variance is the plain update bit for bit; a positive one gives the textbook
+/// gain `P⁻/(P⁻ + R + extra)` on the angle, with `P⁻` the prediction of the same step.
+#[test]
+fn extra_measurement_variance_lowers_the_gain_as_derived() {
+    let noise = BiasNoise {
+        q_rate: 0.01,
+        q_bias: 1e-4,
+        r: 2.0,
+    };
+    let mut a = TiltKalmanBias::new(DT, noise, 0.0, 1e-4, 1e-4).unwrap();
+    let mut b = a.clone();
+    for (gyro, accel) in trace(300) {
+        let ea = a.update(gyro, accel);
+        let eb = b.update_with_extra_variance(gyro, accel, 0.0);
+        assert_eq!((ea.angle, ea.rate), (eb.angle, eb.rate));
+        assert_eq!(a.covariance(), b.covariance());
+    }
+    let extra = 3e-3;
+    // P⁻ of the next step: a prediction alone (the accelerometer rejected) leaves it in P.
+    let mut predicted = a.clone();
+    predicted.update(0.002, f64::NAN);
+    let prior = predicted.covariance()[0][0];
+    let mut c = a.clone();
+    c.update_with_extra_variance(0.002, 0.05, extra);
+    let expected = prior / (prior + 2.0 * RAD2_PER_DEG2 + extra);
+    assert!(
+        (c.gain()[0] - expected).abs() < 1e-12,
+        "{} vs {expected}",
+        c.gain()[0]
+    );
+    a.update(0.002, 0.05);
+    assert!(c.gain()[0] < a.gain()[0] / 2.0);
+}

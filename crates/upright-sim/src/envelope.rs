@@ -499,6 +499,37 @@ mod tests {
         }
     }
 
+    /// The empty chair caught from 16° on tile pitches at ≈ 170 °/s and its tyres slip: the
+    /// gyro's amplified output (±100 °/s) saturates and the compensation misreads the wheels.
+    /// Reading the gyro's wide output where the amplified one saturates, and trusting a reading
+    /// less the larger its compensation, the design recovers; with neither, seed 1 from +16°
+    /// fell at 0.54 s. (With true states it recovers from 30°; the chair's sensors cost the
+    /// rest on tile, where the tyres slip.)
+    #[test]
+    fn the_design_recovers_a_16_degree_start_on_tile_through_the_chair_s_sensors() {
+        let config = Config::default();
+        for seed in [1, 2] {
+            for theta0 in [16.0, -16.0] {
+                let mut scenario = upright_with_chair_sensors(8.0, seed);
+                scenario.theta0_rad = f64::to_radians(theta0);
+                let chair = ChairScenario {
+                    floor: Some(FloorPreset::Tile),
+                    drivetrain: Some(true),
+                    payload_kg: Some(0.0),
+                    ..ChairScenario::default()
+                };
+                let r = run_chair(&config, &scenario, &chair).unwrap();
+                assert!(
+                    r.metrics.time_to_fall_s.is_none(),
+                    "seed {seed}, {theta0}°: fell at {:?} s",
+                    r.metrics.time_to_fall_s
+                );
+                let end = r.series.theta_rad.last().unwrap().to_degrees();
+                assert!(end.abs() < 2.0, "seed {seed}, {theta0}°: θ(8 s) = {end}°");
+            }
+        }
+    }
+
     /// A user who leans and stays leaning moves the balance point: the improved design must tilt
     /// the chair back until the combined centre of mass is over the axle and then hold its
     /// place, not roll on (the earlier clamps on its position error and integral, 0.3 m and

@@ -669,6 +669,7 @@ pub fn run_chair_with(
         EstimatorKind::Upright => Some(Box::new(upright_estimator(config, first.accel_angle_rad)?)),
     };
     let estimator_every = ((est_dt / dt).round() as usize).max(1);
+    let wide_gyro = scenario.estimator == EstimatorKind::Upright;
     // A run is kept in memory (9 columns of f64): refuse what would not fit rather than abort.
     const MAX_STEPS: f64 = 50e6;
     if duration / dt > MAX_STEPS {
@@ -728,7 +729,14 @@ pub fn run_chair_with(
         }
         let measurement = match (&mut estimator, &mut chair_sensors) {
             (Some(est), Some(cs)) => {
-                let gyro = cs.gyro(&mut rng, s.theta_dot, dt);
+                let (four_x, out) = cs.gyro_outputs(&mut rng, s.theta_dot, dt);
+                // The improved design's firmware reads both gyro outputs; the paper's only the
+                // amplified one.
+                let gyro = if wide_gyro {
+                    cs.model.gyro.combined(four_x, out)
+                } else {
+                    four_x
+                };
                 if k % estimator_every == 0 {
                     let floor_acc = plant
                         .chair()

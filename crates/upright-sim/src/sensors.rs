@@ -341,6 +341,10 @@ fn non_negative(name: &'static str, value: f64) -> Result<(), SensorError> {
 pub const LPR510AL_SENSITIVITY_MV_PER_DEG_S: f64 = 10.0;
 /// LPR510AL full scale on `4xOUT` (°/s): ±100 (±400 on `OUT`), same table "FS".
 pub const LPR510AL_RANGE_DEG_S: f64 = 100.0;
+/// LPR510AL sensitivity on its non-amplified `OUT` outputs (mV per °/s): 2.5, same table.
+pub const LPR510AL_OUT_SENSITIVITY_MV_PER_DEG_S: f64 = 2.5;
+/// LPR510AL full scale on `OUT` (°/s): ±400, same table "FS".
+pub const LPR510AL_OUT_RANGE_DEG_S: f64 = 400.0;
 /// LPR510AL zero-rate output level (V) at 3 V supply, same table "Voff": 1.23 V typical.
 pub const LPR510AL_ZERO_RATE_V: f64 = 1.23;
 /// LPR510AL zero-rate level change with temperature, (°/s)/°C: ±0.05 typical (same table,
@@ -446,8 +450,26 @@ pub struct ChairGyro {
     pub initial_bias_std_rad_s: f64,
     /// Bias random walk (rad/s per √s): after `t` s the bias has wandered by `σ_w √t` RMS.
     pub bias_walk_rad_s_per_sqrt_s: f64,
-    /// Output channel (zero level, sensitivity, full scale).
+    /// Output channel (zero level, sensitivity, full scale): the amplified `4xOUT`, ±100 °/s,
+    /// which the paper's firmware reads.
     pub channel: AnalogChannel,
+    /// The same element's non-amplified `OUT` (±400 °/s, a quarter of the resolution), on a
+    /// second ADC input: what [`ChairGyro::combined`] falls back on when `4xOUT` saturates.
+    pub wide_channel: AnalogChannel,
+}
+
+impl ChairGyro {
+    /// One rate from both outputs: `4xOUT` while it is inside 98 % of its full scale, else
+    /// `OUT`. A balancing chair catching a hard start or shove pitches beyond 100 °/s (an
+    /// empty chair caught from 16° on tile reaches ≈ 170 °/s), and a clipped rate integrated
+    /// by a gyro-trusting filter leaves the estimate tens of degrees behind the chair.
+    pub fn combined(&self, four_x: f64, out: f64) -> f64 {
+        if four_x.abs() < 0.98 * self.channel.range {
+            four_x
+        } else {
+            out
+        }
+    }
 }
 
 /// The chair's accelerometer: two axes (body forward, body up), white noise, a per-trial bias
@@ -518,7 +540,9 @@ impl ChairSensors {
     /// - accelerometer noise 8.8 mg RMS per axis ([`AccelerometerModel::noisy`]); bias 10 mg
     ///   RMS per axis after a trim (the untrimmed 0g spread is ±165 mV = ±0.2 g); mounted 0.25 m
     ///   above the axle (an assumption, as [`AccelerometerModel::noisy`]);
-    /// - saturation at ±100 °/s and ±1.5 g; 10-bit ADC codes of 3.22 mV;
+    /// - saturation at ±100 °/s and ±1.5 g; 10-bit ADC codes of 3.22 mV; the gyro's wide
+    ///   `OUT` (±400 °/s) on a second ADC input, read by the improved design only
+    ///   ([`ChairGyro::combined`]);
     /// - encoders 2000 counts per motor revolution × `gear_ratio`; ż over a 10 ms window.
     pub fn as_built(gear_ratio: f64) -> Self {
         let g = STANDARD_GRAVITY_M_S2;
@@ -532,6 +556,12 @@ impl ChairSensors {
                     sensitivity_v_per_unit: LPR510AL_SENSITIVITY_MV_PER_DEG_S * 1e-3
                         / 1f64.to_radians(),
                     range: LPR510AL_RANGE_DEG_S.to_radians(),
+                },
+                wide_channel: AnalogChannel {
+                    zero_v: LPR510AL_ZERO_RATE_V,
+                    sensitivity_v_per_unit: LPR510AL_OUT_SENSITIVITY_MV_PER_DEG_S * 1e-3
+                        / 1f64.to_radians(),
+                    range: LPR510AL_OUT_RANGE_DEG_S.to_radians(),
                 },
             },
             accel: ChairAccelerometer {
@@ -581,13 +611,26 @@ impl ChairSensorState {
     /// A gyro reading of `theta_dot` after `dt` s since the last (two standard normals: walk,
     /// noise).
     pub fn gyro<R: Rng + ?Sized>(&mut self, rng: &mut R, theta_dot: f64, dt: f64) -> f64 {
+        self.gyro_outputs(rng, theta_dot, dt).0
+    }
+
+    /// The `4xOUT` and `OUT` readings of one sample (the same two standard normals as
+    /// [`ChairSensorState::gyro`]: one sensing element, so one bias and one noise, read through
+    /// two gains).
+    pub fn gyro_outputs<R: Rng + ?Sized>(
+        &mut self,
+        rng: &mut R,
+        theta_dot: f64,
+        dt: f64,
+    ) -> (f64, f64) {
         let w: f64 = StandardNormal.sample(rng);
         let n: f64 = StandardNormal.sample(rng);
         let g = &self.model.gyro;
         self.gyro_bias_rad_s += g.bias_walk_rad_s_per_sqrt_s * dt.max(0.0).sqrt() * w;
-        g.channel.read(
-            &self.model.adc,
-            theta_dot + self.gyro_bias_rad_s + g.noise_std_rad_s * n,
+        let rate = theta_dot + self.gyro_bias_rad_s + g.noise_std_rad_s * n;
+        (
+            g.channel.read(&self.model.adc, rate),
+            g.wide_channel.read(&self.model.adc, rate),
         )
     }
 
@@ -861,6 +904,54 @@ mod tests {
         assert!((reading - expect).abs() < 0.01, "{reading} vs {expect}");
         let still = st.accel_angle(&mut rng, th, 0.0, 0.0, 0.0, 0.0, g);
         assert!((still - th).abs() < 0.01);
+    }
+
+    /// The gyro's two outputs read one element: inside ±100 °/s the combined rate is the
+    /// amplified reading itself, beyond it the wide output follows the true rate to its coarser
+    /// ADC step (400 °/s over 1 V of 3.3 V / 1024 codes: 1.29 °/s), and the paper's single
+    /// reading draws exactly what the pair does.
+    #[test]
+    fn the_gyro_s_wide_output_takes_over_where_the_amplified_one_saturates() {
+        let s = ChairSensors::as_built(24.0);
+        let quiet = ChairSensors {
+            gyro: ChairGyro {
+                noise_std_rad_s: 0.0,
+                bias_walk_rad_s_per_sqrt_s: 0.0,
+                ..s.gyro
+            },
+            ..s
+        };
+        let mut st = ChairSensorState {
+            model: quiet,
+            gyro_bias_rad_s: 0.0,
+            accel_bias_m_s2: (0.0, 0.0),
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for deg_s in [-350.0, -170.0, -60.0, 0.0, 45.0, 99.0, 120.0, 390.0] {
+            let rate = f64::to_radians(deg_s);
+            let (four_x, out) = st.gyro_outputs(&mut rng, rate, 1e-3);
+            let combined = quiet.gyro.combined(four_x, out).to_degrees();
+            if deg_s.abs() < 98.0 {
+                assert_eq!(combined, four_x.to_degrees());
+                assert!((combined - deg_s).abs() < 0.33, "{deg_s}: {combined}");
+            } else {
+                assert!(
+                    four_x.to_degrees().abs() <= 100.5,
+                    "{deg_s}: 4xOUT {four_x}"
+                );
+                assert!((combined - deg_s).abs() < 1.3, "{deg_s}: {combined}");
+            }
+        }
+        let mut a = ChairSensorState::draw(s, &mut ChaCha8Rng::seed_from_u64(9));
+        let mut b = a.clone();
+        let (mut ra, mut rb) = (ChaCha8Rng::seed_from_u64(4), ChaCha8Rng::seed_from_u64(4));
+        for k in 0..100 {
+            let rate = 0.01 * k as f64;
+            assert_eq!(
+                a.gyro(&mut ra, rate, 1e-3),
+                b.gyro_outputs(&mut rb, rate, 1e-3).0
+            );
+        }
     }
 
     #[test]
