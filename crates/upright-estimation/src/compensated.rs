@@ -12,6 +12,12 @@
 //! changes the corrected reading by only what the low-pass lags, and the filter can trust the
 //! accelerometer far more (a small R) — which also lets it learn the gyro bias in seconds.
 //!
+//! The compensation is only as good as the wheel speed behind it: it lags a fast change and
+//! misreads a wheel that spins or skids. So the estimated acceleration is bounded at 1 g, and
+//! each reading's R is raised by `(COMPENSATION_UNCERTAINTY · atan(â/g))²`: the more a reading
+//! had to be corrected, the less it counts (the paper's Table-4 schedule judges its readings by
+//! the gyro rate in the same spirit).
+//!
 //! The compensation needs the wheel speed, so this filter takes it through
 //! [`TiltEstimator::observe_motion`] at the control rate; without it (never called) it is the
 //! plain [`TiltKalmanBias`].
