@@ -499,17 +499,19 @@ mod tests {
         }
     }
 
-    /// The empty chair caught from 16° on tile pitches at ≈ 170 °/s and its tyres slip: the
-    /// gyro's amplified output (±100 °/s) saturates and the compensation misreads the wheels.
-    /// Reading the gyro's wide output where the amplified one saturates, and trusting a reading
-    /// less the larger its compensation, the design recovers; with neither, seed 1 from +16°
-    /// fell at 0.54 s. (With true states it recovers from 30°; the chair's sensors cost the
-    /// rest on tile, where the tyres slip.)
+    /// The empty chair caught from a large angle on tile pitches at up to ≈ 170 °/s and its
+    /// tyres slip: the gyro's amplified output (±100 °/s) saturates, the wheel speed is not the
+    /// chair's and the compensation misreads it. The design's firmware reads the gyro's wide
+    /// output there, bounds the wheel speed's rate of change at 1 g and trusts a reading less
+    /// the larger its compensation; with those it recovers from every start up to 30° (true
+    /// states: 30°). Without the speed bound it fell from 18° and 20° (not from 28°: a hard
+    /// catch is not monotone in the angle), and with none of the three from 16° (seed 1, at
+    /// 0.54 s).
     #[test]
-    fn the_design_recovers_a_16_degree_start_on_tile_through_the_chair_s_sensors() {
+    fn the_design_recovers_starts_up_to_30_degrees_on_tile_through_the_chair_s_sensors() {
         let config = Config::default();
         for seed in [1, 2] {
-            for theta0 in [16.0, -16.0] {
+            for theta0 in (8..=15).flat_map(|k| [2.0 * k as f64, -2.0 * k as f64]) {
                 let mut scenario = upright_with_chair_sensors(8.0, seed);
                 scenario.theta0_rad = f64::to_radians(theta0);
                 let chair = ChairScenario {
