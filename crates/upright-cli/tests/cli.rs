@@ -1056,9 +1056,10 @@ fn floors_rejects_bad_arguments_with_a_message() {
 
 /// `simulate` with the chair-as-built options: the improved design survives the issue's 20 N·s
 /// seat push on tile with no user and the heaviest ISO dummy of the issue (the drivetrain comes
-/// on by itself). A 25 N·s seat push on the empty chair, which it survives through its
+/// on by itself). A 30 N·s seat push on the empty chair, which it survives through its
 /// drivetrain, through an ideal force source out-pushes tile's traction (its ±700 N limit is
-/// above μ m g = 0.55 × 39.38 kg × g ≈ 212 N) and falls.
+/// above μ m g = 0.55 × 39.38 kg × g ≈ 212 N) and falls. (25 N·s did so until the design's
+/// firmware bounded the wheel speed it trusts; now it survives that through either.)
 #[test]
 fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
     let run = |push: &str, payload: &str, extra: &[&str]| {
@@ -1099,9 +1100,9 @@ fn simulate_attacks_the_improved_design_with_pushes_on_the_chair_as_built() {
     }
     // The same impulse on 100 kg more of pitch inertia swings the chair less.
     assert!(peaks[1] < peaks[0], "{peaks:?}");
-    let held = run("2:25", "0", &[]);
+    let held = run("2:30", "0", &[]);
     assert!(held["time_to_fall_s"].is_null(), "{held}");
-    let slipped = run("2:25", "0", &["--drivetrain", "off"]);
+    let slipped = run("2:30", "0", &["--drivetrain", "off"]);
     let t = slipped["time_to_fall_s"].as_f64().expect("a fall");
     assert!(t > 2.0 && t < 8.0, "{slipped}");
     assert!(slipped["peak_force_n"].as_f64().unwrap().abs() > 0.55 * 39.4 * 9.81);
