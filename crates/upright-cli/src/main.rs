@@ -297,10 +297,10 @@ struct SimulateArgs {
 #[derive(clap::Args)]
 struct FloorsArgs {
     /// Trials per floor, controller and payload.
-    #[arg(long)]
+    #[arg(long, value_parser = trial_count)]
     trials: Option<u64>,
     /// Censoring time of a trial (s).
-    #[arg(long)]
+    #[arg(long, value_parser = run_length_s)]
     duration_s: Option<f64>,
     /// 4 trials of 10 s with no payload (unless given explicitly).
     #[arg(long)]
@@ -335,10 +335,10 @@ struct FloorMapArgs {
     #[arg(long)]
     payload_kg: Option<f64>,
     /// Trials per cell and controller.
-    #[arg(long)]
+    #[arg(long, value_parser = trial_count)]
     trials: Option<u64>,
     /// Censoring time of a trial (s).
-    #[arg(long)]
+    #[arg(long, value_parser = run_length_s)]
     duration_s: Option<f64>,
     /// A 2 × 2 map of 4 trials × 10 s (a smoke test, not a result).
     #[arg(long)]
@@ -394,6 +394,36 @@ struct EnvelopeArgs {
     /// Worker threads (default: all cores); the rows do not depend on it.
     #[arg(long, value_parser = worker_threads)]
     threads: Option<usize>,
+}
+
+/// `--trials`: a count of trials, at least 1.
+fn trial_count(s: &str) -> Result<u64, String> {
+    match s.parse::<u64>() {
+        Ok(n) if n >= 1 => Ok(n),
+        _ => Err(format!(
+            "expected a number of trials, at least 1, got {s:?}"
+        )),
+    }
+}
+
+/// `--duration-s` of a study: a finite run length in seconds, > 0.
+fn run_length_s(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(d) if d.is_finite() && d > 0.0 => Ok(d),
+        _ => Err(format!(
+            "expected a finite number of seconds > 0, got {s:?}"
+        )),
+    }
+}
+
+/// The progress bar of a Monte Carlo study, `total` trials.
+fn trials_bar(total: u64) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 /// `--threads`: a count of worker threads, at least 1.
@@ -1067,15 +1097,9 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
         FloorsOptions::default()
     };
     if let Some(n) = args.trials {
-        if n == 0 {
-            bail!("--trials must be at least 1");
-        }
         o.trials = n;
     }
     if let Some(d) = args.duration_s {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--duration-s must be finite and > 0");
-        }
         o.duration_s = d;
     }
     if let Some(p) = args.payload_kg {
@@ -1101,11 +1125,7 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
     let total = o
         .trials
         .saturating_mul((o.floors.len() * o.controllers.len() * o.payloads_kg.len()) as u64);
-    let bar = indicatif::ProgressBar::new(total);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = trials_bar(total);
     let hook = |_: u64| bar.inc(1);
     let report = fl::run_floors(config, &o, Some(&hook))?;
     bar.finish_and_clear();
@@ -1139,28 +1159,19 @@ fn floor_map(config: &Config, args: FloorMapArgs) -> Result<()> {
         o.payload_kg = p;
     }
     if let Some(n) = args.trials {
-        if n == 0 {
-            bail!("--trials must be at least 1");
-        }
         o.trials = n;
     }
     if let Some(d) = args.duration_s {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--duration-s must be finite and > 0");
-        }
         o.duration_s = d;
     }
-    let ascending = |v: &[f64]| {
-        v.iter().all(|x| x.is_finite() && *x >= 0.0) && v.windows(2).all(|w| w[0] < w[1])
-    };
     if let Some(c) = args.crr {
-        if !ascending(&c) {
+        if !fm::levels_are_ascending(&c) {
             bail!("--crr: rolling-resistance levels must be finite, >= 0 and ascending");
         }
         o.crr = c;
     }
     if let Some(g) = args.gd_n0_m3 {
-        if !ascending(&g) {
+        if !fm::levels_are_ascending(&g) {
             bail!("--gd-n0-m3: roughness levels must be finite, >= 0 and ascending");
         }
         o.gd_n0_m3 = g;
@@ -1169,11 +1180,7 @@ fn floor_map(config: &Config, args: FloorMapArgs) -> Result<()> {
     o.threads = args.threads;
     // Two controllers per cell, and the traction check's two cells.
     let cells = (o.crr.len() * o.gd_n0_m3.len() + 2) as u64;
-    let bar = indicatif::ProgressBar::new(o.trials.saturating_mul(2).saturating_mul(cells));
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials  {elapsed} < {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = trials_bar(o.trials.saturating_mul(2).saturating_mul(cells));
     let hook = |_: u64| bar.inc(1);
     let map = fm::run_floor_map(config, &o, Some(&hook))?;
     bar.finish_and_clear();

@@ -2,8 +2,10 @@
 //! gyro (pitch rate) with an accelerometer's tilt angle into one pitch-angle estimate — the paper's
 //! one-state Kalman filter with its fixed or rate-scheduled covariances ([`TiltKalman`],
 //! [`CovarianceSchedule`]), a two-state filter that also estimates the gyro bias
-//! ([`TiltKalmanBias`]), a complementary filter ([`ComplementaryFilter`]), and the
-//! [`TiltEstimator`] trait through which the simulator and the firmware swap them. It must not
+//! ([`TiltKalmanBias`]) and its acceleration-compensated form ([`CompensatedTilt`]), a
+//! complementary filter ([`ComplementaryFilter`]), the slip-aware wheel speed the improved
+//! design trusts ([`WheelSpeedLimiter`]), and the [`TiltEstimator`] trait through which the
+//! simulator and the firmware swap the filters. It must not
 //! depend on a plant model, the controllers, files, `std`, allocation or random numbers: it sees
 //! only the two sensor readings of each sample, and the sensor *models* (noise, bias, the
 //! accelerometer's sensitivity to forward acceleration) live in the simulator.
@@ -48,12 +50,14 @@ mod complementary;
 mod kalman;
 mod schedule;
 mod screening;
+mod wheel_speed;
 
 pub use bias::{BiasNoise, TiltKalmanBias, DEFAULT_INITIAL_ANGLE_STD, DEFAULT_INITIAL_BIAS_STD};
 pub use compensated::CompensatedTilt;
 pub use complementary::ComplementaryFilter;
 pub use kalman::TiltKalman;
 pub use schedule::CovarianceSchedule;
+pub use wheel_speed::WheelSpeedLimiter;
 
 use upright_num::Real;
 

@@ -427,6 +427,32 @@ mod tests {
         scenario
     }
 
+    /// Runs the empty chair on tile with `pushes` and asserts it neither fell nor ended more
+    /// than 2° off upright.
+    fn empty_chair_on_tile_recovers(
+        config: &Config,
+        scenario: &Scenario,
+        pushes: Vec<Push>,
+        label: &str,
+    ) -> crate::RunResult {
+        let chair = ChairScenario {
+            floor: Some(FloorPreset::Tile),
+            drivetrain: Some(true),
+            payload_kg: Some(0.0),
+            pushes,
+            ..ChairScenario::default()
+        };
+        let r = run_chair(config, scenario, &chair).unwrap();
+        assert!(
+            r.metrics.time_to_fall_s.is_none(),
+            "{label}: fell at {:?} s",
+            r.metrics.time_to_fall_s
+        );
+        let end = r.series.theta_rad.last().unwrap().to_degrees();
+        assert!(end.abs() < 2.0, "{label}: θ at the end = {end}°");
+        r
+    }
+
     fn max_abs(v: &[f64]) -> f64 {
         v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
     }
@@ -471,29 +497,18 @@ mod tests {
         let config = Config::default();
         for seed in [1, 2, 3] {
             for impulse in [20.0, -20.0] {
-                let scenario = upright_with_chair_sensors(15.0, seed);
-                let chair = ChairScenario {
-                    floor: Some(FloorPreset::Tile),
-                    drivetrain: Some(true),
-                    payload_kg: Some(0.0),
-                    pushes: vec![Push {
-                        height_m: 0.0,
-                        ..Push::at_seat(3.0, impulse)
-                    }],
-                    ..ChairScenario::default()
+                let kick = Push {
+                    height_m: 0.0,
+                    ..Push::at_seat(3.0, impulse)
                 };
-                let r = run_chair(&config, &scenario, &chair).unwrap();
-                assert!(
-                    r.metrics.time_to_fall_s.is_none(),
-                    "seed {seed}, {impulse} N·s at the axle: fell at {:?} s",
-                    r.metrics.time_to_fall_s
+                let label = format!("seed {seed}, {impulse} N·s at the axle");
+                let r = empty_chair_on_tile_recovers(
+                    &config,
+                    &upright_with_chair_sensors(15.0, seed),
+                    vec![kick],
+                    &label,
                 );
-                let end = r.series.theta_rad.last().unwrap().to_degrees();
                 let peak = max_abs(&r.series.theta_rad).to_degrees();
-                assert!(
-                    end.abs() < 2.0,
-                    "seed {seed}, {impulse} N·s: θ(15 s) = {end}°"
-                );
                 assert!(peak > 5.0, "the kick pitched the chair ({peak}°)");
             }
         }
@@ -514,20 +529,8 @@ mod tests {
             for theta0 in (8..=15).flat_map(|k| [2.0 * k as f64, -2.0 * k as f64]) {
                 let mut scenario = upright_with_chair_sensors(8.0, seed);
                 scenario.theta0_rad = f64::to_radians(theta0);
-                let chair = ChairScenario {
-                    floor: Some(FloorPreset::Tile),
-                    drivetrain: Some(true),
-                    payload_kg: Some(0.0),
-                    ..ChairScenario::default()
-                };
-                let r = run_chair(&config, &scenario, &chair).unwrap();
-                assert!(
-                    r.metrics.time_to_fall_s.is_none(),
-                    "seed {seed}, {theta0}°: fell at {:?} s",
-                    r.metrics.time_to_fall_s
-                );
-                let end = r.series.theta_rad.last().unwrap().to_degrees();
-                assert!(end.abs() < 2.0, "seed {seed}, {theta0}°: θ(8 s) = {end}°");
+                let label = format!("seed {seed}, {theta0}°");
+                empty_chair_on_tile_recovers(&config, &scenario, Vec::new(), &label);
             }
         }
     }

@@ -94,11 +94,7 @@ impl FloorMapOptions {
         if !(self.duration_s.is_finite() && self.duration_s > 0.0) {
             return bad("duration_s must be finite and > 0");
         }
-        let ascending = |v: &[f64]| {
-            !v.is_empty()
-                && v.iter().all(|x| x.is_finite() && *x >= 0.0)
-                && v.windows(2).all(|w| w[0] < w[1])
-        };
+        let ascending = |v: &[f64]| !v.is_empty() && levels_are_ascending(v);
         if !ascending(&self.crr) {
             return bad("crr: rolling-resistance levels must be finite, ≥ 0 and ascending");
         }
@@ -107,6 +103,12 @@ impl FloorMapOptions {
         }
         Ok(())
     }
+}
+
+/// Whether map levels are usable: finite, ≥ 0 and strictly ascending (the paper's roughness
+/// order is checked on their indices).
+pub fn levels_are_ascending(levels: &[f64]) -> bool {
+    levels.iter().all(|x| x.is_finite() && *x >= 0.0) && levels.windows(2).all(|w| w[0] < w[1])
 }
 
 /// One cell re-run on another floor's traction.

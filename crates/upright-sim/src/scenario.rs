@@ -14,7 +14,9 @@ use upright_control::{
     BalanceController, ChairModel, ControlOutput, IntervalType2Controller, Lqr, Measurement,
     NoController, Type1Controller, UprightController, UprightDesign,
 };
-use upright_estimation::{CompensatedTilt, TiltEstimator, TiltKalman, TiltKalmanBias};
+use upright_estimation::{
+    CompensatedTilt, TiltEstimator, TiltKalman, TiltKalmanBias, WheelSpeedLimiter,
+};
 use upright_fuzzy::TypeReducer;
 use upright_plant::{
     zoh, ChairPlant, Command, FloorPreset, LinearPlant, NonlinearPlant, Plant, State,
@@ -669,10 +671,12 @@ pub fn run_chair_with(
         EstimatorKind::Upright => Some(Box::new(upright_estimator(config, first.accel_angle_rad)?)),
     };
     let estimator_every = ((est_dt / dt).round() as usize).max(1);
-    // The improved design's firmware reads both gyro outputs and bounds the wheel speed's rate
-    // of change; the paper's reads the amplified gyro output and the raw encoder speed.
-    let wide_gyro = scenario.estimator == EstimatorKind::Upright;
-    let mut last_speed: Option<f64> = None;
+    // The improved design's firmware reads both gyro outputs and trusts the wheel speed only
+    // as fast as the grip lets a rolling chair change it (1 g; measured on tile with no user
+    // through the chair's sensors: it recovered from 16° before, from 30° with it, as on true
+    // states); the paper's reads the amplified gyro output and the raw encoder speed.
+    let design_firmware = scenario.estimator == EstimatorKind::Upright;
+    let mut speed_limiter = design_firmware.then(|| WheelSpeedLimiter::new(params.g));
     // A run is kept in memory (9 columns of f64): refuse what would not fit rather than abort.
     const MAX_STEPS: f64 = 50e6;
     if duration / dt > MAX_STEPS {
@@ -735,7 +739,7 @@ pub fn run_chair_with(
                 let (four_x, out) = cs.gyro_outputs(&mut rng, s.theta_dot, dt);
                 // The improved design's firmware reads both gyro outputs; the paper's only the
                 // amplified one.
-                let gyro = if wide_gyro {
+                let gyro = if design_firmware {
                     cs.model.gyro.combined(four_x, out)
                 } else {
                     four_x
@@ -774,22 +778,9 @@ pub fn run_chair_with(
                     z: enc.displacement_m(count, radius, theta_hat, theta_hat0),
                     z_dot: {
                         let raw = radius * (rel_rate + rate);
-                        if wide_gyro {
-                            // The improved design's firmware lets the wheel speed it trusts
-                            // change at no more than 1 g: the grip caps a rolling chair's
-                            // acceleration near μ g, and a wheel that spins or skids changes
-                            // speed tens of times faster. Measured on tile with no user, through
-                            // the chair's sensors: recovered from 16° before, 30° now (true
-                            // states: 30°).
-                            let step = params.g * dt;
-                            let v = match last_speed {
-                                Some(l) => l + (raw - l).clamp(-step, step),
-                                None => raw,
-                            };
-                            last_speed = Some(v);
-                            v
-                        } else {
-                            raw
+                        match &mut speed_limiter {
+                            Some(l) => l.update(raw, dt),
+                            None => raw,
                         }
                     },
                 }
