@@ -4,8 +4,10 @@
 //! [`CovarianceSchedule`]), a two-state filter that also estimates the gyro bias
 //! ([`TiltKalmanBias`]) and its acceleration-compensated form ([`CompensatedTilt`]), a
 //! complementary filter ([`ComplementaryFilter`]), the slip-aware wheel speed the improved
-//! design trusts ([`WheelSpeedLimiter`]), and the [`TiltEstimator`] trait through which the
-//! simulator and the firmware swap the filters. It must not
+//! design trusts ([`WheelSpeedLimiter`]) and the reading of a two-output gyro that goes with it
+//! ([`dual_range_rate`]), the sum that turns a filter's angle, the gyro and the motor encoders
+//! into the controller's four states ([`ChairOdometry`]), and the [`TiltEstimator`] trait
+//! through which the simulator and the firmware swap the filters. It must not
 //! depend on a plant model, the controllers, files, `std`, allocation or random numbers: it sees
 //! only the two sensor readings of each sample, and the sensor *models* (noise, bias, the
 //! accelerometer's sensitivity to forward acceleration) live in the simulator.
@@ -48,6 +50,7 @@ mod bias;
 mod compensated;
 mod complementary;
 mod kalman;
+mod odometry;
 mod schedule;
 mod screening;
 mod wheel_speed;
@@ -56,8 +59,9 @@ pub use bias::{BiasNoise, TiltKalmanBias, DEFAULT_INITIAL_ANGLE_STD, DEFAULT_INI
 pub use compensated::CompensatedTilt;
 pub use complementary::ComplementaryFilter;
 pub use kalman::TiltKalman;
+pub use odometry::{ChairOdometry, OdometryMeasurement};
 pub use schedule::CovarianceSchedule;
-pub use wheel_speed::WheelSpeedLimiter;
+pub use wheel_speed::{dual_range_rate, WheelSpeedLimiter};
 
 use upright_num::Real;
 

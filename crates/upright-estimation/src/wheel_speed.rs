@@ -44,6 +44,22 @@ impl<T: Real> WheelSpeedLimiter<T> {
     }
 }
 
+/// One rate from a gyro with two outputs of one sensing element: the amplified one
+/// (`amplified`, finer resolution, full scale `amplified_full_scale`) while it reads inside 98 %
+/// of its full scale, else the wide one (`wide`). A balancing chair catching a hard start or shove
+/// pitches beyond an amplified ±100 °/s (an empty chair caught from 16° on tile reaches
+/// ≈ 170 °/s, simulated), and a clipped rate integrated by a gyro-trusting filter leaves the
+/// estimate tens of degrees behind the chair. The LPR510AL's `4xOUT` and `OUT` are such a pair.
+/// A non-finite amplified reading falls back on the wide one.
+#[inline]
+pub fn dual_range_rate<T: Real>(amplified: T, wide: T, amplified_full_scale: T) -> T {
+    if amplified.abs() < T::from_f64(0.98) * amplified_full_scale {
+        amplified
+    } else {
+        wide
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -83,5 +99,17 @@ mod tests {
         let mut open = WheelSpeedLimiter::new(f64::INFINITY);
         open.update(0.0, 1e-3);
         assert_eq!(open.update(5.0, 1e-3), 5.0);
+    }
+
+    #[test]
+    fn the_wide_output_takes_over_where_the_amplified_one_clips() {
+        let fs = 100.0f64.to_radians();
+        // Inside: the amplified output, finer than the wide one.
+        assert_eq!(dual_range_rate(1.5, 1.49, fs), 1.5);
+        // At the rail (a clipped 170 °/s reads 100 °/s): the wide output's true rate.
+        let true_rate = 170.0f64.to_radians();
+        assert_eq!(dual_range_rate(fs, true_rate, fs), true_rate);
+        assert_eq!(dual_range_rate(-fs, -true_rate, fs), -true_rate);
+        assert_eq!(dual_range_rate(f64::NAN, 0.5, fs), 0.5);
     }
 }

@@ -15,7 +15,7 @@ use upright_control::{
     NoController, Type1Controller, UprightController, UprightDesign,
 };
 use upright_estimation::{
-    CompensatedTilt, TiltEstimator, TiltKalman, TiltKalmanBias, WheelSpeedLimiter,
+    ChairOdometry, CompensatedTilt, TiltEstimator, TiltKalman, TiltKalmanBias,
 };
 use upright_fuzzy::TypeReducer;
 use upright_plant::{
@@ -676,7 +676,11 @@ pub fn run_chair_with(
     // through the chair's sensors: it recovered from 16° before, from 30° with it, as on true
     // states); the paper's reads the amplified gyro output and the raw encoder speed.
     let design_firmware = scenario.estimator == EstimatorKind::Upright;
-    let mut speed_limiter = design_firmware.then(|| WheelSpeedLimiter::new(params.g));
+    let mut odometry = ChairOdometry::new(
+        params.l1,
+        first.accel_angle_rad,
+        design_firmware.then_some(params.g),
+    );
     // A run is kept in memory (9 columns of f64): refuse what would not fit rather than abort.
     const MAX_STEPS: f64 = 50e6;
     if duration / dt > MAX_STEPS {
@@ -711,7 +715,6 @@ pub fn run_chair_with(
         .map_or(1, |c| c.model.encoder.velocity_window.max(1));
     let mut counts = vec![0i64; window];
     let wheel_zero = relative_wheel_angle(&plant);
-    let theta_hat0 = first.accel_angle_rad;
     let drivetrain = plant.chair().and_then(|c| c.drivetrain().copied());
     let mut theta_hat = first.accel_angle_rad;
     let mut bias = 0.0;
@@ -757,9 +760,7 @@ pub fn run_chair_with(
                         floor_acc,
                         params.g,
                     );
-                    let e = est.update(gyro, accel);
-                    theta_hat = e.angle;
-                    bias = gyro - e.rate;
+                    odometry.filter_update(est.as_mut(), gyro, accel);
                 }
                 let enc = &cs.model.encoder;
                 let count = enc.count(relative_wheel_angle(&plant) - wheel_zero);
@@ -771,18 +772,19 @@ pub fn run_chair_with(
                 } else {
                     (count - old) as f64 * enc.rad_per_count() / span
                 };
-                let rate = gyro - bias;
+                // The odometry also gives the filter this period's speed and rate.
+                let m = odometry.measure(
+                    est.as_mut(),
+                    gyro,
+                    count as f64 * enc.rad_per_count(),
+                    rel_rate,
+                    dt,
+                );
                 Measurement {
-                    theta: theta_hat,
-                    theta_dot: rate,
-                    z: enc.displacement_m(count, radius, theta_hat, theta_hat0),
-                    z_dot: {
-                        let raw = radius * (rel_rate + rate);
-                        match &mut speed_limiter {
-                            Some(l) => l.update(raw, dt),
-                            None => raw,
-                        }
-                    },
+                    theta: m.theta,
+                    theta_dot: m.theta_dot,
+                    z: m.z,
+                    z_dot: m.z_dot,
                 }
             }
             (None, _) => Measurement {
@@ -816,8 +818,9 @@ pub fn run_chair_with(
                 }
             }
         };
-        if let Some(est) = &mut estimator {
-            // The compensated filter's wheel acceleration (the others ignore it).
+        if let (Some(est), None) = (&mut estimator, &chair_sensors) {
+            // The compensated filter's wheel acceleration (the others ignore it; with the
+            // chair's sensors the odometry has given it).
             est.observe_motion(measurement.z_dot, measurement.theta_dot, dt);
         }
         let out = controller.step(&measurement);

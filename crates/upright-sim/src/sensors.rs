@@ -460,15 +460,9 @@ pub struct ChairGyro {
 
 impl ChairGyro {
     /// One rate from both outputs: `4xOUT` while it is inside 98 % of its full scale, else
-    /// `OUT`. A balancing chair catching a hard start or shove pitches beyond 100 °/s (an
-    /// empty chair caught from 16° on tile reaches ≈ 170 °/s), and a clipped rate integrated
-    /// by a gyro-trusting filter leaves the estimate tens of degrees behind the chair.
+    /// `OUT` ([`upright_estimation::dual_range_rate`], which the firmware uses too).
     pub fn combined(&self, four_x: f64, out: f64) -> f64 {
-        if four_x.abs() < 0.98 * self.channel.range {
-            four_x
-        } else {
-            out
-        }
+        upright_estimation::dual_range_rate(four_x, out, self.channel.range)
     }
 }
 
@@ -505,18 +499,6 @@ impl WheelEncoder {
     /// The count for a relative wheel angle (rad) since the encoder was zeroed.
     pub fn count(&self, relative_angle_rad: f64) -> i64 {
         (relative_angle_rad / self.rad_per_count()).floor() as i64
-    }
-
-    /// The displacement firmware computes from a count and its pitch estimates: the wheel's
-    /// absolute rotation is the relative one plus the chair's pitch, `z = r (φ_rel + θ̂ − θ̂₀)`.
-    pub fn displacement_m(
-        &self,
-        count: i64,
-        radius_m: f64,
-        theta_hat: f64,
-        theta_hat0: f64,
-    ) -> f64 {
-        radius_m * (count as f64 * self.rad_per_count() + theta_hat - theta_hat0)
     }
 }
 
@@ -954,6 +936,36 @@ mod tests {
         }
     }
 
+    /// The displacement the firmware's odometry makes of a count, with the filter at
+    /// `theta_hat` after starting from `theta_hat0`.
+    fn odometry_z(enc: &WheelEncoder, count: i64, r: f64, theta_hat: f64, theta_hat0: f64) -> f64 {
+        struct At(f64);
+        impl upright_estimation::TiltEstimator<f64> for At {
+            fn update(&mut self, g: f64, _: f64) -> upright_estimation::Estimate<f64> {
+                upright_estimation::Estimate {
+                    angle: self.0,
+                    rate: g,
+                    status: upright_estimation::SensorStatus::Ok,
+                }
+            }
+            fn angle(&self) -> f64 {
+                self.0
+            }
+            fn reset(&mut self, _: f64) {}
+        }
+        let mut filter = At(theta_hat);
+        let mut o = upright_estimation::ChairOdometry::new(r, theta_hat0, None);
+        o.filter_update(&mut filter, 0.0, theta_hat);
+        o.measure(
+            &mut filter,
+            0.0,
+            count as f64 * enc.rad_per_count(),
+            0.0,
+            1e-3,
+        )
+        .z
+    }
+
     #[test]
     fn encoder_counts_give_the_displacement() {
         let enc = ChairSensors::as_built(24.0).encoder;
@@ -962,17 +974,17 @@ mod tests {
         // One wheel revolution relative to the chair at constant pitch is 2π r.
         let c = enc.count(core::f64::consts::TAU + 1e-9);
         assert_eq!(c, 48_000);
-        assert!((enc.displacement_m(c, r, 0.1, 0.1) - core::f64::consts::TAU * r).abs() < 1e-12);
+        assert!((odometry_z(&enc, c, r, 0.1, 0.1) - core::f64::consts::TAU * r).abs() < 1e-12);
         // Resolution: a count is 2π r / 48000 = 26 µm; z from counts is within one count.
         for k in 0..100 {
             let phi = 0.0137 * k as f64 - 0.5;
-            let z = enc.displacement_m(enc.count(phi), r, 0.0, 0.0);
+            let z = odometry_z(&enc, enc.count(phi), r, 0.0, 0.0);
             assert!(z <= r * phi + 1e-12 && r * phi - z < r * enc.rad_per_count());
         }
         // The chair pitching forward by δ at a standstill turns the wheel back by δ relative to
         // the chair; the firmware adds the pitch back and reads z = 0.
         let d = 0.05;
-        let z = enc.displacement_m(enc.count(-d), r, d, 0.0);
+        let z = odometry_z(&enc, enc.count(-d), r, d, 0.0);
         assert!(z.abs() <= r * enc.rad_per_count());
     }
 }
