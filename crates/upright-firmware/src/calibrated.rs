@@ -2,9 +2,13 @@
 //! as constants because a microcontroller parses no TOML. A test checks them against
 //! `upright_sim::Config::default()` so the two cannot drift apart.
 
-use crate::LoopConfig;
-use upright_control::{DisplacementInput, FlsDesign, PaperDesign};
-use upright_estimation::{ConfigError, CovarianceSchedule, TiltKalman, MAX_PLAUSIBLE_RATE};
+use crate::{DesignLoopConfig, LoopConfig};
+use upright_control::{
+    DisplacementInput, FlsDesign, PaperDesign, UprightController, UprightLimits,
+};
+use upright_estimation::{
+    BiasNoise, CompensatedTilt, ConfigError, CovarianceSchedule, TiltKalman, MAX_PLAUSIBLE_RATE,
+};
 use upright_fuzzy::{Fou, TNorm};
 use upright_num::Real;
 
@@ -38,6 +42,78 @@ pub fn kalman<T: Real>() -> Result<TiltKalman<T>, ConfigError> {
         CovarianceSchedule::<T>::paper_adaptive(),
         T::ZERO,
         T::from_f64(1e-4),
+    )
+}
+
+/// Encoder counts per wheel revolution of the improved design's chair: the simulator's as-built
+/// motor encoders (2000 counts per motor revolution) through the 1:24 gearbox. They read the
+/// wheel relative to the chair.
+pub const DESIGN_COUNTS_PER_WHEEL_REV: f64 = 48_000.0;
+
+/// The improved design's loop: [`loop_config`]'s rates and bounds (±5 m/s of relative wheel
+/// speed, full duty at 600 N) on the motor encoders above, and the simulator's 1 g limit on the
+/// trusted wheel speed.
+pub fn design_loop_config() -> DesignLoopConfig {
+    DesignLoopConfig {
+        base: LoopConfig {
+            metres_per_count: 2.0 * core::f64::consts::PI * WHEEL_RADIUS_M
+                / DESIGN_COUNTS_PER_WHEEL_REV,
+            ..loop_config()
+        },
+        wheel_radius_m: WHEEL_RADIUS_M,
+        speed_change_limit_m_s2: GRAVITY_M_S2,
+    }
+}
+
+/// Gravity, m/s² (paper Table 2).
+pub const GRAVITY_M_S2: f64 = 9.81;
+
+/// The improved design's gain K of `u = −K [θ, θ̇, z, ż, ∫z]`: the discrete LQR of `[upright]`
+/// (Q = diag(400, 0, 11, 4, 5), R = 1e-5, 1 kHz) on the chair as built with a 150 kg user,
+/// solved by `upright_control::UprightDesign::gain` on the host (a test re-solves it), so that
+/// the chip need not.
+pub const DESIGN_GAIN: [f64; 5] = [
+    -11805.277568982056,
+    -2609.6150412871,
+    -2057.225816799837,
+    -2282.7162759534485,
+    -694.5470526434633,
+];
+
+/// The improved design's controller: [`DESIGN_GAIN`] with `[upright]`'s limits (700 N,
+/// 20 000 N/s, 1 m of position error, 10 m·s of integral).
+pub fn upright_controller<T: Real>() -> UprightController<T> {
+    UprightController::from_gain(
+        DESIGN_GAIN.map(T::from_f64),
+        UprightLimits {
+            dt: T::from_f64(loop_config().control_dt_s),
+            force_limit: T::from_f64(700.0),
+            slew_n_per_s: T::from_f64(20_000.0),
+            position_error_limit: T::from_f64(1.0),
+            integral_limit: T::from_f64(10.0),
+        },
+    )
+}
+
+/// The improved design's filter at 100 Hz: the acceleration-compensated two-state filter with
+/// `[upright]`'s R = 2 deg², bias walk 1e-4 (deg/s)²/s, rate noise 0.01 (deg/s)², a 10 ms
+/// low-pass on the acceleration, the accelerometer 0.25 m above the axle; starting at 0 with
+/// variances 1e-4 (the loop restarts it from the first valid tilt).
+pub fn upright_filter<T: Real>() -> Result<CompensatedTilt<T>, ConfigError> {
+    let c = loop_config();
+    CompensatedTilt::new(
+        T::from_f64(c.control_dt_s * f64::from(c.kalman_every)),
+        BiasNoise {
+            q_rate: T::from_f64(0.01),
+            q_bias: T::from_f64(1e-4),
+            r: T::from_f64(2.0),
+        },
+        T::ZERO,
+        T::from_f64(1e-4),
+        T::from_f64(1e-4),
+        T::from_f64(0.25),
+        T::from_f64(GRAVITY_M_S2),
+        T::from_f64(0.01),
     )
 }
 
@@ -212,5 +288,29 @@ mod tests {
             loop_config().control_dt_s * f64::from(loop_config().kalman_every),
             c.estimator.dt_s
         );
+    }
+
+    #[test]
+    fn the_design_constants_equal_the_simulators_design() {
+        let c = upright_sim::Config::default();
+        let design = upright_sim::scenario::upright_design(&c).unwrap();
+        // Re-solved here: the constant is the Riccati solution, to the bit.
+        assert_eq!(DESIGN_GAIN, design.gain().unwrap());
+        let sim: UprightController<f64> = design.build().unwrap();
+        assert_eq!(upright_controller::<f64>(), sim);
+        let f = |x: &dyn core::fmt::Debug| std::format!("{x:?}");
+        assert_eq!(
+            f(&upright_filter::<f64>().unwrap()),
+            f(&upright_sim::scenario::upright_estimator(&c, 0.0).unwrap()),
+            "the firmware's design filter is the simulator's"
+        );
+        let sensors = upright_sim::sensors::ChairSensors::as_built(c.drivetrain.gear_ratio);
+        assert_eq!(
+            DESIGN_COUNTS_PER_WHEEL_REV,
+            sensors.encoder.counts_per_wheel_rev
+        );
+        assert_eq!(WHEEL_RADIUS_M, c.plant.l1_m);
+        assert_eq!(GRAVITY_M_S2, c.plant.g_m_s2);
+        assert!(design_loop_config().validate().is_ok());
     }
 }

@@ -42,12 +42,14 @@
 extern crate std;
 
 pub mod calibrated;
+mod design;
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)] // generated
 pub mod flash;
 mod hal;
 mod step;
 
+pub use design::{DesignLoop, DesignLoopConfig};
 pub use hal::{
     EncoderReading, MotorDrive, NoMotor, PwmMotor, RateGyro, Reading, TiltAccelerometer,
     WheelEncoder,

@@ -237,6 +237,9 @@ pub struct StepOutput<T> {
     pub u_z: T,
     /// The tilt estimate the controller used, rad.
     pub theta_hat: T,
+    /// The four states the controller was given (all 0 when `fault` is set before the
+    /// controller ran).
+    pub measurement: Measurement<T>,
     /// The duty sent to the motor.
     pub duty: i16,
     /// Why the command is 0 N, if it is (the supervisor's `Stop` is not a fault).
@@ -245,6 +248,98 @@ pub struct StepOutput<T> {
     pub tilt_fault: Option<Fault>,
     /// Whether the Kalman filter ran this period, and with which readings.
     pub kalman: Option<SensorStatus>,
+}
+
+/// Screens one reading: read, fresh (its sample counter moved since `last`) and finite
+/// within `±bound`; `faults` names the three failures (read, stale, range).
+#[inline]
+pub(crate) fn screen<T: Real>(
+    reading: Option<Reading>,
+    last: &mut Option<u32>,
+    bound: T,
+    faults: [Fault; 3],
+) -> Result<T, Fault> {
+    let [read, stale, range] = faults;
+    let r = reading.ok_or(read)?;
+    if *last == Some(r.sequence) {
+        return Err(stale);
+    }
+    *last = Some(r.sequence);
+    let v = T::from_f32(r.value);
+    if v.is_finite() && v.abs() <= bound {
+        Ok(v)
+    } else {
+        Err(range)
+    }
+}
+
+/// The encoder's screening: its zero (the first reading), the last position, and the bounds
+/// on the speed and on one period's jump, in counts.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct EncoderScreen {
+    max_velocity_counts: i32,
+    max_step_counts: i32,
+    last_position: Option<i32>,
+    origin: i32,
+}
+
+impl EncoderScreen {
+    /// Bounds from a validated configuration.
+    pub(crate) fn new(config: &LoopConfig) -> Self {
+        let counts_per_s = config.max_speed_m_s / config.metres_per_count;
+        // Rounded up (truncated, plus one); validate() bounds v below 1e9, so no saturation.
+        let to_i32 = |v: f64| -> i32 {
+            #[allow(clippy::as_conversions)]
+            let i = v as i32;
+            i.saturating_add(1)
+        };
+        EncoderScreen {
+            max_velocity_counts: to_i32(counts_per_s),
+            // One period's travel at the largest speed, plus a count of quantisation.
+            max_step_counts: to_i32(counts_per_s * config.control_dt_s).saturating_add(1),
+            last_position: None,
+            origin: 0,
+        }
+    }
+
+    /// The counts since the first reading and the speed in counts/s, or why not.
+    #[inline]
+    pub(crate) fn screen(&mut self, reading: Option<EncoderReading>) -> Result<(i32, i32), Fault> {
+        let e = reading.ok_or(Fault::EncoderRead)?;
+        let last = match self.last_position {
+            Some(p) => p,
+            None => {
+                // The first reading defines z = 0 (the controller was reset to 0).
+                self.origin = e.position_counts;
+                e.position_counts
+            }
+        };
+        let jump = e.position_counts.wrapping_sub(last);
+        if jump.unsigned_abs() > self.max_step_counts.unsigned_abs()
+            || e.velocity_counts_per_s.unsigned_abs() > self.max_velocity_counts.unsigned_abs()
+        {
+            return Err(Fault::EncoderRange);
+        }
+        self.last_position = Some(e.position_counts);
+        Ok((
+            e.position_counts.wrapping_sub(self.origin),
+            e.velocity_counts_per_s,
+        ))
+    }
+}
+
+/// The force a supervisor's verdict lets through.
+#[inline]
+pub(crate) fn apply_verdict<T: Real>(force: T, verdict: Verdict<T>) -> T {
+    match verdict {
+        Verdict::Pass => force,
+        Verdict::Limit(max) if max.is_finite() => {
+            let max = max.abs();
+            force.clamp_to(-max, max)
+        }
+        Verdict::Limit(_) => T::ZERO,
+        Verdict::Stop => T::ZERO,
+    }
 }
 
 /// The control loop: filter, controller, supervisor and their memory.
@@ -259,18 +354,15 @@ pub struct ControlLoop<T, C, S = NoSupervisor> {
     max_rate: T,
     max_tilt: T,
     metres_per_count: T,
-    max_velocity_counts: i32,
-    max_step_counts: i32,
+    encoder: EncoderScreen,
     tick: u32,
     last_gyro_sequence: Option<u32>,
     last_tilt_sequence: Option<u32>,
-    last_position: Option<i32>,
-    origin: i32,
     theta_hat: T,
 }
 
 #[inline(always)]
-fn i32_to_real<T: Real>(x: i32) -> T {
+pub(crate) fn i32_to_real<T: Real>(x: i32) -> T {
     // Exact for |x| < 2^24 (16 km of travel at 1 000 counts/m); rounded beyond.
     #[allow(clippy::as_conversions)]
     let f = x as f32;
@@ -294,13 +386,6 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
                 "kalman sample time (control_dt_s x kalman_every)",
             ));
         }
-        let counts_per_s = config.max_speed_m_s / config.metres_per_count;
-        // Rounded up (truncated, plus one); validate() bounds v below 1e9, so no saturation.
-        let to_i32 = |v: f64| -> i32 {
-            #[allow(clippy::as_conversions)]
-            let i = v as i32;
-            i.saturating_add(1)
-        };
         let mut controller = controller;
         controller.reset(T::ZERO);
         Ok(ControlLoop {
@@ -313,14 +398,10 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             max_rate: T::from_f64(config.max_rate_rad_s),
             max_tilt: T::from_f64(config.max_tilt_rad),
             metres_per_count: T::from_f64(config.metres_per_count),
-            max_velocity_counts: to_i32(counts_per_s),
-            // One period's travel at the largest speed, plus a count of quantisation.
-            max_step_counts: to_i32(counts_per_s * config.control_dt_s).saturating_add(1),
+            encoder: EncoderScreen::new(config),
             tick: 0,
             last_gyro_sequence: None,
             last_tilt_sequence: None,
-            last_position: None,
-            origin: 0,
             theta_hat: T::ZERO,
         })
     }
@@ -371,51 +452,6 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         self.tick.checked_rem(self.kalman_every) == Some(0)
     }
 
-    #[inline]
-    fn screen(
-        reading: Option<Reading>,
-        last: &mut Option<u32>,
-        bound: T,
-        faults: [Fault; 3],
-    ) -> Result<T, Fault> {
-        let [read, stale, range] = faults;
-        let r = reading.ok_or(read)?;
-        if *last == Some(r.sequence) {
-            return Err(stale);
-        }
-        *last = Some(r.sequence);
-        let v = T::from_f32(r.value);
-        if v.is_finite() && v.abs() <= bound {
-            Ok(v)
-        } else {
-            Err(range)
-        }
-    }
-
-    #[inline]
-    fn screen_encoder(&mut self, reading: Option<EncoderReading>) -> Result<(T, T), Fault> {
-        let e = reading.ok_or(Fault::EncoderRead)?;
-        let last = match self.last_position {
-            Some(p) => p,
-            None => {
-                // The first reading defines z = 0 (the controller was reset to 0).
-                self.origin = e.position_counts;
-                e.position_counts
-            }
-        };
-        let jump = e.position_counts.wrapping_sub(last);
-        if jump.unsigned_abs() > self.max_step_counts.unsigned_abs()
-            || e.velocity_counts_per_s.unsigned_abs() > self.max_velocity_counts.unsigned_abs()
-        {
-            return Err(Fault::EncoderRange);
-        }
-        self.last_position = Some(e.position_counts);
-        let z =
-            i32_to_real::<T>(e.position_counts.wrapping_sub(self.origin)) * self.metres_per_count;
-        let z_dot = i32_to_real::<T>(e.velocity_counts_per_s) * self.metres_per_count;
-        Ok((z, z_dot))
-    }
-
     /// One control period. Never panics, never allocates; every input is allowed.
     ///
     /// 1. **Validation**: the gyro must be read, fresh (its sample counter advanced) and within
@@ -432,19 +468,24 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         self.tick = self.tick.wrapping_add(1);
 
         // 1. Validation.
-        let gyro = Self::screen(
+        let gyro = screen(
             readings.gyro,
             &mut self.last_gyro_sequence,
             self.max_rate,
             [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
         );
-        let encoder = self.screen_encoder(readings.encoder);
+        let encoder = self.encoder.screen(readings.encoder).map(|(z, v)| {
+            (
+                i32_to_real::<T>(z) * self.metres_per_count,
+                i32_to_real::<T>(v) * self.metres_per_count,
+            )
+        });
         let mut tilt_fault = None;
         let mut kalman = None;
 
         // 2. Kalman filter (100 Hz).
         if kalman_due {
-            let tilt = Self::screen(
+            let tilt = screen(
                 readings.tilt,
                 &mut self.last_tilt_sequence,
                 self.max_tilt,
@@ -496,15 +537,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             fault,
             tilt_fault,
         });
-        let force = match verdict {
-            Verdict::Pass => force,
-            Verdict::Limit(max) if max.is_finite() => {
-                let max = max.abs();
-                force.clamp_to(-max, max)
-            }
-            Verdict::Limit(_) => T::ZERO,
-            Verdict::Stop => T::ZERO,
-        };
+        let force = apply_verdict(force, verdict);
 
         // 5. Force → duty.
         StepOutput {
@@ -512,6 +545,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             u_theta: out.u_theta,
             u_z: out.u_z,
             theta_hat: self.theta_hat,
+            measurement,
             duty: self.duty.of(force),
             fault,
             tilt_fault,

@@ -1,0 +1,459 @@
+//! The improved design's control step ("upright", issue 6 item 7) as the firmware runs it.
+//!
+//! It differs from [`ControlLoop`](crate::ControlLoop), which flies the paper's design, in what
+//! it makes of the readings, in the ways the simulator's design does (`upright simulate
+//! --controller upright --estimator upright --sensors chair`; the same code,
+//! [`upright_estimation::ChairOdometry`], does the sums there):
+//!
+//! - the encoder sits on the motor, so it reads the wheel *relative to the chair*; the pitch is
+//!   added back (`z = r (φ_rel + θ̂ − θ̂₀)`, `ż = r (φ̇_rel + ω)`);
+//! - the rate is the gyro's minus the filter's bias estimate, for filters that estimate one
+//!   (the paper's one-state filter has none, and its rate is the gyro's);
+//! - the trusted wheel speed changes by at most `speed_change_limit_m_s2` (a spinning wheel is
+//!   not the chair moving);
+//! - each period's speed and rate go back to the filter, which compensates the accelerometer
+//!   with them ([`upright_estimation::CompensatedTilt`]).
+//!
+//! A board with a two-output gyro (the LPR510AL's `4xOUT` and `OUT`) reads both and hands
+//! [`upright_estimation::dual_range_rate`] of them to its [`RateGyro`](crate::RateGyro).
+//! Validation, the supervisor and the duty are [`ControlLoop`](crate::ControlLoop)'s.
+
+use crate::hal::{MotorDrive, RateGyro, TiltAccelerometer, WheelEncoder};
+use crate::step::{apply_verdict, i32_to_real, screen, EncoderScreen};
+use crate::{Duty, Fault, LoopConfig, LoopConfigError, Readings, StepOutput, Supervisor};
+use crate::{NoSupervisor, SupervisorInput};
+use upright_control::{BalanceController, Measurement};
+use upright_estimation::{ChairOdometry, TiltEstimator};
+use upright_num::Real;
+
+/// [`LoopConfig`] plus what the design's sensing needs. In the base configuration,
+/// `metres_per_count` is the wheel's rolling travel per count of the motor encoder (the wheel
+/// turning relative to the chair) and `max_speed_m_s` bounds that relative speed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignLoopConfig {
+    /// Rates, bounds and duty, as for the paper's loop.
+    pub base: LoopConfig,
+    /// Wheel radius, m.
+    pub wheel_radius_m: f64,
+    /// Largest change of the trusted wheel speed, m/s² (the simulator's design: 1 g).
+    pub speed_change_limit_m_s2: f64,
+}
+
+impl DesignLoopConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), LoopConfigError> {
+        self.base.validate()?;
+        let positive = |v: f64, name| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(LoopConfigError::Parameter(name))
+            }
+        };
+        positive(self.wheel_radius_m, "wheel_radius_m")?;
+        positive(self.speed_change_limit_m_s2, "speed_change_limit_m_s2")
+    }
+}
+
+/// The improved design's loop: any tilt filter `F` (the design's: [`CompensatedTilt`]), any
+/// controller `C` (the design's: [`UprightController`]) and a supervisor (module docs).
+///
+/// [`CompensatedTilt`]: upright_estimation::CompensatedTilt
+/// [`UprightController`]: upright_control::UprightController
+#[derive(Clone, Debug)]
+pub struct DesignLoop<T, F, C, S = NoSupervisor> {
+    filter: F,
+    started: bool,
+    odometry: ChairOdometry<T>,
+    controller: C,
+    supervisor: S,
+    duty: Duty<T>,
+    filter_every: u32,
+    dt: T,
+    max_rate: T,
+    max_tilt: T,
+    rad_per_count: T,
+    encoder: EncoderScreen,
+    tick: u32,
+    periods_since_measure: u32,
+    last_gyro_sequence: Option<u32>,
+    last_tilt_sequence: Option<u32>,
+}
+
+impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
+    DesignLoop<T, F, C, S>
+{
+    /// A loop from its configuration, a filter whose sample time is `control_dt_s ×
+    /// kalman_every` (`filter_dt_s`, checked), a controller and a supervisor.
+    pub fn new(
+        config: &DesignLoopConfig,
+        filter: F,
+        filter_dt_s: f64,
+        controller: C,
+        supervisor: S,
+    ) -> Result<Self, LoopConfigError> {
+        config.validate()?;
+        let base = &config.base;
+        let want_dt = base.control_dt_s * f64::from(base.kalman_every);
+        let close = (filter_dt_s - want_dt).abs() <= 1e-6 * want_dt;
+        if !close {
+            return Err(LoopConfigError::Parameter(
+                "filter sample time (control_dt_s x kalman_every)",
+            ));
+        }
+        let mut controller = controller;
+        controller.reset(T::ZERO);
+        Ok(DesignLoop {
+            filter,
+            started: false,
+            odometry: ChairOdometry::new(
+                T::from_f64(config.wheel_radius_m),
+                T::ZERO,
+                Some(T::from_f64(config.speed_change_limit_m_s2)),
+            ),
+            controller,
+            supervisor,
+            duty: Duty::new(base.force_at_full_duty_n),
+            filter_every: base.kalman_every,
+            dt: T::from_f64(base.control_dt_s),
+            max_rate: T::from_f64(base.max_rate_rad_s),
+            max_tilt: T::from_f64(base.max_tilt_rad),
+            rad_per_count: T::from_f64(base.metres_per_count / config.wheel_radius_m),
+            encoder: EncoderScreen::new(base),
+            tick: 0,
+            periods_since_measure: 0,
+            last_gyro_sequence: None,
+            last_tilt_sequence: None,
+        })
+    }
+
+    /// The duty conversion in use.
+    pub fn duty(&self) -> &Duty<T> {
+        &self.duty
+    }
+
+    /// The filter.
+    pub fn filter(&self) -> &F {
+        &self.filter
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// Starts the filter (and the displacement's zero) from a known tilt, rad, instead of the
+    /// first valid reading: for a board that averages the accelerometer at rest before it
+    /// releases the chair. A non-finite angle is ignored. Before the first step only; later it
+    /// restarts the odometry's zero as well.
+    pub fn start_from(&mut self, angle_rad: T) {
+        if angle_rad.is_finite() {
+            self.filter.reset(angle_rad);
+            self.odometry.restart(angle_rad);
+            self.started = true;
+        }
+    }
+
+    /// Whether the filter runs in the coming period (so the accelerometer is needed).
+    #[inline]
+    pub fn filter_due(&self) -> bool {
+        self.tick.checked_rem(self.filter_every) == Some(0)
+    }
+
+    /// Reads the sensors, runs [`step`](Self::step) and drives the motor, as
+    /// [`ControlLoop::tick`](crate::ControlLoop::tick).
+    pub fn tick<G, A, E, M>(
+        &mut self,
+        gyro: &mut G,
+        accelerometer: &mut A,
+        encoder: &mut E,
+        motor: &mut M,
+    ) -> (StepOutput<T>, bool)
+    where
+        G: RateGyro,
+        A: TiltAccelerometer,
+        E: WheelEncoder,
+        M: MotorDrive,
+    {
+        let readings = Readings {
+            gyro: gyro.read_rate().ok(),
+            tilt: if self.filter_due() {
+                accelerometer.read_tilt().ok()
+            } else {
+                None
+            },
+            encoder: encoder.read().ok(),
+        };
+        let out = self.step(&readings);
+        let ok = motor.set(out.duty).is_ok();
+        (out, ok)
+    }
+
+    /// One control period. Never panics, never allocates; every input is allowed. Validation
+    /// and its faults are [`ControlLoop::step`](crate::ControlLoop::step)'s; a period with a
+    /// bad gyro or encoder commands 0 N and leaves the odometry alone (its next speed step
+    /// spans the missed periods).
+    pub fn step(&mut self, readings: &Readings) -> StepOutput<T> {
+        let filter_due = self.filter_due();
+        self.tick = self.tick.wrapping_add(1);
+        self.periods_since_measure = self.periods_since_measure.saturating_add(1);
+
+        let gyro = screen(
+            readings.gyro,
+            &mut self.last_gyro_sequence,
+            self.max_rate,
+            [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
+        );
+        let encoder = self.encoder.screen(readings.encoder);
+        let mut tilt_fault = None;
+        let mut kalman = None;
+
+        if filter_due {
+            let tilt = screen(
+                readings.tilt,
+                &mut self.last_tilt_sequence,
+                self.max_tilt,
+                [Fault::TiltRead, Fault::TiltStale, Fault::TiltRange],
+            );
+            if let Ok(angle) = tilt {
+                if !self.started {
+                    self.filter.reset(angle);
+                    self.odometry.restart(angle);
+                    self.started = true;
+                }
+            }
+            tilt_fault = tilt.err();
+            if self.started {
+                // A rejected reading goes in as NaN, which the filter screens out itself.
+                let nan = T::from_f64(f64::NAN);
+                let e = self.odometry.filter_update(
+                    &mut self.filter,
+                    gyro.unwrap_or(nan),
+                    tilt.unwrap_or(nan),
+                );
+                kalman = Some(e.status);
+            }
+        }
+
+        let mut measurement = Measurement::default();
+        let mut fault = gyro.err().or(encoder.err()).or(if self.started {
+            None
+        } else {
+            Some(Fault::NoTiltYet)
+        });
+        let mut out = upright_control::ControlOutput::default();
+        if let (None, Ok(rate), Ok((counts, counts_per_s))) = (fault, gyro, encoder) {
+            let span = self.dt * i32_to_real::<T>(self.periods_since_measure_i32());
+            self.periods_since_measure = 0;
+            let m = self.odometry.measure(
+                &mut self.filter,
+                rate,
+                i32_to_real::<T>(counts) * self.rad_per_count,
+                i32_to_real::<T>(counts_per_s) * self.rad_per_count,
+                span,
+            );
+            measurement = Measurement {
+                theta: m.theta,
+                theta_dot: m.theta_dot,
+                z: m.z,
+                z_dot: m.z_dot,
+            };
+            out = self.controller.step(&measurement);
+            fault = out.fault.map(Fault::Controller);
+        }
+        let force = if fault.is_some() { T::ZERO } else { out.force };
+
+        // SAFETY SUPERVISOR: as in `ControlLoop::step`.
+        let verdict = self.supervisor.review(&SupervisorInput {
+            tick: self.tick,
+            measurement,
+            force,
+            fault,
+            tilt_fault,
+        });
+        let force = apply_verdict(force, verdict);
+        StepOutput {
+            force,
+            u_theta: out.u_theta,
+            u_z: out.u_z,
+            theta_hat: self.odometry.angle(),
+            measurement,
+            duty: self.duty.of(force),
+            fault,
+            tilt_fault,
+            kalman,
+        }
+    }
+
+    fn periods_since_measure_i32(&self) -> i32 {
+        i32::try_from(self.periods_since_measure).unwrap_or(i32::MAX)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibrated::{design_loop_config, upright_controller, upright_filter};
+    use crate::{EncoderReading, Reading};
+    use proptest::prelude::*;
+
+    type Design = DesignLoop<
+        f64,
+        upright_estimation::CompensatedTilt<f64>,
+        upright_control::UprightController<f64>,
+    >;
+
+    fn design() -> Design {
+        let c = design_loop_config();
+        let dt = c.base.control_dt_s * f64::from(c.base.kalman_every);
+        DesignLoop::new(
+            &c,
+            upright_filter().unwrap(),
+            dt,
+            upright_controller(),
+            NoSupervisor,
+        )
+        .unwrap()
+    }
+
+    fn readings(k: u32, gyro: f32, tilt: f32, counts: i32, counts_per_s: i32) -> Readings {
+        Readings {
+            gyro: Some(Reading {
+                value: gyro,
+                sequence: k,
+            }),
+            tilt: Some(Reading {
+                value: tilt,
+                sequence: k,
+            }),
+            encoder: Some(EncoderReading {
+                position_counts: counts,
+                velocity_counts_per_s: counts_per_s,
+            }),
+        }
+    }
+
+    #[test]
+    fn pitching_on_the_spot_reads_as_standing_still() {
+        // The chair pitches forward at 0.5 rad/s for 0.2 s over a wheel that does not roll:
+        // the motor encoder sees the wheel turn back relative to the chair at −0.5 rad/s.
+        let mut d = design();
+        let rad_per_count = 2.0 * core::f64::consts::PI / 48_000.0;
+        let w = 0.5;
+        let mut max_speed = 0.0f64;
+        let mut max_z = 0.0f64;
+        for k in 0..200u32 {
+            let t = f64::from(k) * 1e-3;
+            let counts = (-w * t / rad_per_count).round() as i32;
+            let counts_per_s = (-w / rad_per_count).round() as i32;
+            let out = d.step(&readings(k, w as f32, (w * t) as f32, counts, counts_per_s));
+            assert_eq!(out.fault, None);
+            let m = d.odometry.measure(
+                &mut d.filter.clone(),
+                w,
+                f64::from(counts) * rad_per_count,
+                f64::from(counts_per_s) * rad_per_count,
+                1e-3,
+            );
+            max_speed = max_speed.max(m.z_dot.abs());
+            max_z = max_z.max(m.z.abs());
+        }
+        // A count is 19 µm of travel; the filter's angle lags the true pitch a little, which
+        // is what is left.
+        assert!(max_speed < 0.01, "{max_speed} m/s");
+        assert!(max_z < 0.005, "{max_z} m");
+        // Were the encoder read as travel over the floor, 0.5 rad/s would be 0.0725 m/s.
+        assert!(0.5 * 0.145 > 7.0 * max_speed);
+    }
+
+    #[test]
+    fn bad_readings_are_named_and_command_nothing() {
+        let mut d = design();
+        // Nothing before a tilt has been seen.
+        let mut r = readings(0, 0.0, 0.0, 0, 0);
+        r.tilt = None;
+        let out = d.step(&r);
+        assert_eq!(
+            (out.fault, out.force, out.duty),
+            (Some(Fault::NoTiltYet), 0.0, 0)
+        );
+        // Balanced, then each kind of bad reading.
+        // The filter's next period (the tenth) takes the first tilt.
+        let mut k = 1;
+        for _ in 0..20 {
+            k += 1;
+            d.step(&readings(k, 0.0, 0.0, 0, 0));
+        }
+        k += 1;
+        assert_eq!(d.step(&readings(k, 0.0, 0.0, 0, 0)).fault, None);
+        let cases: [(Readings, Fault); 5] = [
+            (readings(k + 1, f32::NAN, 0.0, 0, 0), Fault::GyroRange),
+            (readings(k + 1, 0.0, 0.0, 0, 0), Fault::GyroStale),
+            (readings(k + 2, 100.0, 0.0, 0, 0), Fault::GyroRange),
+            (readings(k + 3, 0.0, 0.0, 0, i32::MAX), Fault::EncoderRange),
+            (readings(k + 4, 0.0, 0.0, 1_000_000, 0), Fault::EncoderRange),
+        ];
+        for (r, fault) in cases {
+            let out = d.step(&r);
+            assert_eq!(out.fault, Some(fault), "{r:?}");
+            assert_eq!((out.force, out.duty), (0.0, 0));
+        }
+        // And it flies on afterwards.
+        let out = d.step(&readings(k + 5, 0.0, 0.0, 0, 0));
+        assert_eq!(out.fault, None);
+        assert!(out.force.is_finite());
+    }
+
+    #[test]
+    fn a_bad_configuration_names_its_field() {
+        let mut c = design_loop_config();
+        c.wheel_radius_m = f64::NAN;
+        assert_eq!(
+            c.validate(),
+            Err(LoopConfigError::Parameter("wheel_radius_m"))
+        );
+        let mut c = design_loop_config();
+        c.speed_change_limit_m_s2 = 0.0;
+        assert_eq!(
+            c.validate(),
+            Err(LoopConfigError::Parameter("speed_change_limit_m_s2"))
+        );
+        let c = design_loop_config();
+        let wrong = DesignLoop::new(
+            &c,
+            upright_filter::<f64>().unwrap(),
+            0.001,
+            upright_controller(),
+            NoSupervisor,
+        );
+        assert!(
+            matches!(wrong, Err(LoopConfigError::Parameter(f)) if f.starts_with("filter sample time"))
+        );
+    }
+
+    proptest! {
+        #[test]
+        fn no_reading_makes_the_command_not_a_number(
+            seq in proptest::collection::vec(
+                (any::<Option<(f32, u32)>>(), any::<Option<(f32, u32)>>(), any::<Option<(i32, i32)>>()),
+                1..200,
+            )
+        ) {
+            let mut d = design();
+            for (g, t, e) in seq {
+                let r = Readings {
+                    gyro: g.map(|(value, sequence)| Reading { value, sequence }),
+                    tilt: t.map(|(value, sequence)| Reading { value, sequence }),
+                    encoder: e.map(|(position_counts, velocity_counts_per_s)| EncoderReading {
+                        position_counts,
+                        velocity_counts_per_s,
+                    }),
+                };
+                let out = d.step(&r);
+                prop_assert!(out.force.is_finite());
+                prop_assert!(out.force.abs() <= 700.0);
+                prop_assert!(out.theta_hat.is_finite());
+            }
+        }
+    }
+}
