@@ -1,9 +1,10 @@
 //! The processor-in-the-loop (PIL) board and runtime shared by the `pil-*` binaries.
 //!
-//! A binary picks a controller; [`pil_firmware!`] expands the `cortex-m-rt` entry point and the
+//! A binary picks a loop — the paper's [`PaperLoop`] with one of its controllers, or the improved
+//! design's [`UprightLoop`]; [`pil_firmware!`] expands the `cortex-m-rt` entry point and the
 //! SysTick handler. The entry paints the stack, starts SysTick at 1 kHz and sleeps; each tick
-//! reads one sensor record from the host over semihosting (stdin), runs
-//! `upright_firmware::ControlLoop::step` between the two marker functions
+//! reads one sensor record from the host over semihosting (stdin), runs the loop's `step`
+//! (`upright_firmware::ControlLoop::step` or `DesignLoop::step`) between the two marker functions
 //! [`upright_step_begin`] and [`upright_step_end`] (the instruction-counting plugin counts what
 //! runs between them), and writes one command record back (stdout). At end of input it reports
 //! the stack high-water mark on stderr and exits through semihosting.
@@ -20,10 +21,11 @@
 use core::arch::asm;
 use core::ptr::{addr_of, addr_of_mut};
 use cortex_m_semihosting::{debug, nr, syscall};
-use upright_control::BalanceController;
-use upright_estimation::SensorStatus;
+use upright_control::{BalanceController, UprightController};
+use upright_estimation::{CompensatedTilt, SensorStatus};
+use upright_firmware::calibrated;
 use upright_firmware::{
-    ControlLoop, EncoderReading, Fault, NoSupervisor, Reading, Readings, StepOutput,
+    ControlLoop, DesignLoop, EncoderReading, Fault, NoSupervisor, Reading, Readings, StepOutput,
 };
 
 pub use cortex_m;
@@ -262,22 +264,55 @@ fn write_usize(host: &mut Host, label: &[u8], mut v: usize) {
     host.err(b"\n");
 }
 
+/// The paper's loop (its one-state filter, Table-4 schedule) with controller `C`.
+pub type PaperLoop<C> = ControlLoop<R, C, NoSupervisor>;
+
+/// The improved design's loop: the compensated two-state filter and the LQR with integral
+/// action, on motor encoders read relative to the chair.
+pub type UprightLoop = DesignLoop<R, CompensatedTilt<R>, UprightController<R>, NoSupervisor>;
+
+/// The paper's loop around `controller`, with the calibrated filter and loop configuration.
+pub fn paper_loop<C: BalanceController<R>>(controller: Option<C>) -> Option<PaperLoop<C>> {
+    let kalman = calibrated::kalman::<R>().ok()?;
+    ControlLoop::new(
+        &calibrated::loop_config(),
+        kalman,
+        controller?,
+        NoSupervisor,
+    )
+    .ok()
+}
+
+/// The improved design's loop, its constants from `upright_firmware::calibrated`.
+pub fn upright_loop() -> Option<UprightLoop> {
+    let config = calibrated::design_loop_config();
+    let base = config.base;
+    DesignLoop::new(
+        &config,
+        calibrated::upright_filter::<R>().ok()?,
+        base.control_dt_s * f64::from(base.kalman_every),
+        calibrated::upright_controller::<R>(),
+        NoSupervisor,
+    )
+    .ok()
+}
+
 /// The step as the binary instantiates it (an out-of-line `upright_control_step`).
-pub type StepFn<C> = fn(&mut ControlLoop<R, C, NoSupervisor>, &Readings) -> StepOutput<R>;
+pub type StepFn<L> = fn(&mut L, &Readings) -> StepOutput<R>;
 
 /// The state the SysTick handler owns.
-pub struct Pil<C> {
+pub struct Pil<L> {
     host: Host,
-    control: ControlLoop<R, C, NoSupervisor>,
+    control: L,
     steps: usize,
     init_stack: usize,
 }
 
-impl<C: BalanceController<R>> Pil<C> {
+impl<L> Pil<L> {
     /// Builds the state into `slot` out of line, so the large temporaries of construction
     /// live in this function's frame and not in every SysTick's.
     #[inline(never)]
-    pub fn init(slot: &mut Option<Self>, build: fn() -> Option<C>) {
+    pub fn init(slot: &mut Option<Self>, build: fn() -> Option<L>) {
         *slot = Some(Self::new(build()));
     }
 
@@ -290,23 +325,12 @@ impl<C: BalanceController<R>> Pil<C> {
         unsafe { paint_stack() };
     }
 
-    /// Opens the console and builds the loop with `controller`; exits with failure (after a
-    /// message) if either fails.
-    pub fn new(controller: Option<C>) -> Self {
+    /// Opens the console and takes the built loop; exits with failure (after a message) if
+    /// either failed.
+    pub fn new(control: Option<L>) -> Self {
         let Some(mut host) = Host::open() else {
             debug::exit(debug::EXIT_FAILURE);
             halt()
-        };
-        let kalman = upright_firmware::calibrated::kalman::<R>().ok();
-        let control = match (controller, kalman) {
-            (Some(c), Some(k)) => ControlLoop::new(
-                &upright_firmware::calibrated::loop_config(),
-                k,
-                c,
-                NoSupervisor,
-            )
-            .ok(),
-            _ => None,
         };
         let Some(control) = control else {
             host.err(b"error: the calibrated design did not build\n");
@@ -322,7 +346,7 @@ impl<C: BalanceController<R>> Pil<C> {
     }
 
     /// One SysTick: read, `step` (between the markers), write; at end of input, report and exit.
-    pub fn tick(&mut self, step: StepFn<C>) {
+    pub fn tick(&mut self, step: StepFn<L>) {
         let mut rec = [0u8; INPUT_LEN];
         if !self.host.read_exact(&mut rec) {
             write_usize(&mut self.host, b"steps=", self.steps);
@@ -352,11 +376,11 @@ pub const fn reload_for_1khz(core_hz: u32) -> u32 {
     core_hz / 1000 - 1
 }
 
-/// Expands the firmware's entry point and 1 kHz SysTick handler for one controller:
-/// `pil_firmware!(Type, || -> Option<Type> { build })`.
+/// Expands the firmware's entry point and 1 kHz SysTick handler for one loop:
+/// `pil_firmware!(LoopType, || -> Option<LoopType> { build })`.
 #[macro_export]
 macro_rules! pil_firmware {
-    ($controller:ty, $build:expr) => {
+    ($loop:ty, $build:expr) => {
         use panic_halt as _;
         use $crate::cortex_m_rt::{entry, exception};
 
@@ -381,11 +405,7 @@ macro_rules! pil_firmware {
         #[no_mangle]
         #[inline(never)]
         pub fn upright_control_step(
-            control: &mut $crate::upright_firmware::ControlLoop<
-                $crate::R,
-                $controller,
-                $crate::upright_firmware::NoSupervisor,
-            >,
+            control: &mut $loop,
             readings: &$crate::upright_firmware::Readings,
         ) -> $crate::upright_firmware::StepOutput<$crate::R> {
             control.step(readings)
@@ -393,8 +413,8 @@ macro_rules! pil_firmware {
 
         #[exception]
         fn SysTick() {
-            static mut STATE: Option<$crate::Pil<$controller>> = None;
-            let build: fn() -> Option<$controller> = $build;
+            static mut STATE: Option<$crate::Pil<$loop>> = None;
+            let build: fn() -> Option<$loop> = $build;
             if STATE.is_none() {
                 $crate::Pil::init(STATE, build);
                 if let Some(state) = STATE.as_mut() {

@@ -304,7 +304,7 @@ fn closed_loop(b: &Build, elf: &Path, v: Variant, steps: usize) -> Result<Closed
         .map_err(|e| format!("cannot start qemu-system-arm: {e}"))?;
     let mut stdin = child.stdin.take().ok_or("no stdin")?;
     let mut stdout = child.stdout.take().ok_or("no stdout")?;
-    let mut chair = trace::Chair::new(THETA0_DEG.to_radians(), SEED + 1)?;
+    let mut chair = trace::Chair::new(v, THETA0_DEG.to_radians(), SEED + 1)?;
     let duty = *trace::host_loop(v)?.duty();
     let window = steps / 5;
     let (mut max_all, mut max_window) = (0.0f64, 0.0f64);

@@ -3,9 +3,13 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use upright_control::UprightController;
 use upright_control::{BalanceController, ControlOutput, Measurement};
+use upright_estimation::CompensatedTilt;
 use upright_firmware::calibrated::{self, loop_config};
-use upright_firmware::{ControlLoop, Duty, EncoderReading, NoSupervisor, Reading, Readings};
+use upright_firmware::{
+    ControlLoop, DesignLoop, Duty, EncoderReading, NoSupervisor, Reading, Readings, StepOutput,
+};
 use upright_fuzzy::TypeReducer;
 use upright_plant::{NonlinearPlant, Plant, State, WheelchairParams};
 use upright_sim::sensors::ImuModel;
@@ -107,22 +111,34 @@ impl Command {
     }
 }
 
-/// The three controller variants.
+/// The firmware variants: the paper's three controllers, and the improved design.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {
     Type1,
     Type2Bmm,
     Type2Km,
+    Upright,
 }
 
 impl Variant {
-    pub const ALL: [Variant; 3] = [Variant::Type1, Variant::Type2Bmm, Variant::Type2Km];
+    pub const ALL: [Variant; 4] = [
+        Variant::Type1,
+        Variant::Type2Bmm,
+        Variant::Type2Km,
+        Variant::Upright,
+    ];
     pub fn name(self) -> &'static str {
         match self {
             Variant::Type1 => "type1",
             Variant::Type2Bmm => "type2-bmm",
             Variant::Type2Km => "type2-km",
+            Variant::Upright => "upright",
         }
+    }
+    /// Whether the variant reads its encoder as the wheel's rotation relative to the chair (a
+    /// motor encoder: the improved design) rather than as travel over the floor.
+    pub fn motor_encoder(self) -> bool {
+        self == Variant::Upright
     }
     pub fn binary(self) -> String {
         format!("pil-{}", self.name())
@@ -151,11 +167,45 @@ impl BalanceController<f64> for HostController {
     }
 }
 
-pub type HostLoop = ControlLoop<f64, HostController, NoSupervisor>;
+/// The host's f64 loop of a variant: the paper's or the improved design's.
+#[derive(Clone, Debug)]
+pub enum HostLoop {
+    Paper(Box<ControlLoop<f64, HostController, NoSupervisor>>),
+    Design(Box<DesignLoop<f64, CompensatedTilt<f64>, UprightController<f64>, NoSupervisor>>),
+}
+
+impl HostLoop {
+    pub fn step(&mut self, r: &Readings) -> StepOutput<f64> {
+        match self {
+            HostLoop::Paper(l) => l.step(r),
+            HostLoop::Design(l) => l.step(r),
+        }
+    }
+    pub fn duty(&self) -> &Duty<f64> {
+        match self {
+            HostLoop::Paper(l) => l.duty(),
+            HostLoop::Design(l) => l.duty(),
+        }
+    }
+}
 
 /// The same loop the firmware runs, in f64.
 pub fn host_loop(v: Variant) -> Result<HostLoop, String> {
     let c = match v {
+        Variant::Upright => {
+            let config = calibrated::design_loop_config();
+            let filter_dt = config.base.control_dt_s * f64::from(config.base.kalman_every);
+            let filter = calibrated::upright_filter::<f64>().map_err(|e| e.to_string())?;
+            return DesignLoop::new(
+                &config,
+                filter,
+                filter_dt,
+                calibrated::upright_controller::<f64>(),
+                NoSupervisor,
+            )
+            .map(|l| HostLoop::Design(Box::new(l)))
+            .map_err(|e| e.to_string());
+        }
         Variant::Type1 => HostController::Type1(Box::new(
             calibrated::type1_design()
                 .type1()
@@ -175,7 +225,9 @@ pub fn host_loop(v: Variant) -> Result<HostLoop, String> {
         }
     };
     let kalman = calibrated::kalman::<f64>().map_err(|e| e.to_string())?;
-    ControlLoop::new(&loop_config(), kalman, c, NoSupervisor).map_err(|e| e.to_string())
+    ControlLoop::new(&loop_config(), kalman, c, NoSupervisor)
+        .map(|l| HostLoop::Paper(Box::new(l)))
+        .map_err(|e| e.to_string())
 }
 
 /// The simulated chair with the noisy sensor models of the default configuration.
@@ -187,10 +239,14 @@ pub struct Chair {
     k: u32,
     last_tilt: f32,
     g: f64,
+    /// Encoder travel per count (m), and whether it reads the wheel relative to the chair.
+    metres_per_count: f64,
+    motor_encoder: bool,
 }
 
 impl Chair {
-    pub fn new(theta0_rad: f64, seed: u64) -> Result<Self, String> {
+    /// The chair for variant `v`'s encoder (see [`Variant::motor_encoder`]).
+    pub fn new(v: Variant, theta0_rad: f64, seed: u64) -> Result<Self, String> {
         let params = WheelchairParams::paper();
         let g = params.g;
         let plant = NonlinearPlant::new(params, State::new(theta0_rad, 0.0, 0.0, 0.0))
@@ -203,6 +259,12 @@ impl Chair {
             k: 0,
             last_tilt: 0.0,
             g,
+            metres_per_count: if v.motor_encoder() {
+                calibrated::design_loop_config().base.metres_per_count
+            } else {
+                loop_config().metres_per_count
+            },
+            motor_encoder: v.motor_encoder(),
         })
     }
 
@@ -221,15 +283,23 @@ impl Chair {
                     .sample(&mut self.rng, s.theta, s.theta_dot, thdd, zdd, self.g)
                     as f32;
         }
-        let counts = |m: f64| (m / cfg.metres_per_count).round() as i32;
+        let counts = |m: f64| (m / self.metres_per_count).round() as i32;
+        // A motor encoder turns with the chair: it reads the wheel's rotation relative to it,
+        // here as the travel r (φ − θ) that rotation would roll.
+        let radius = self.plant.params().l1;
+        let (travel, speed) = if self.motor_encoder {
+            (s.z - radius * s.theta, s.z_dot - radius * s.theta_dot)
+        } else {
+            (s.z, s.z_dot)
+        };
         let r = Record {
             flags: if due { 0 } else { 0b1000 },
             gyro_sequence: self.k,
             gyro_rad_s: gyro as f32,
             tilt_sequence: self.k / cfg.kalman_every,
             tilt_rad: self.last_tilt,
-            position_counts: counts(s.z),
-            velocity_counts_per_s: counts(s.z_dot),
+            position_counts: counts(travel),
+            velocity_counts_per_s: counts(speed),
         };
         self.k += 1;
         r
@@ -252,7 +322,7 @@ pub fn closed_loop_trace(
     seed: u64,
 ) -> Result<Vec<Record>, String> {
     let mut control = host_loop(v)?;
-    let mut chair = Chair::new(theta0_rad, seed)?;
+    let mut chair = Chair::new(v, theta0_rad, seed)?;
     let mut out = Vec::with_capacity(steps);
     for _ in 0..steps {
         let r = chair.sense();
@@ -398,5 +468,24 @@ mod tests {
         let last = trace.last().unwrap();
         assert!(last.tilt_rad.abs() < 3f32.to_radians(), "{last:?}");
         assert!(a.iter().any(|f| f.abs() > 10.0), "the controller acted");
+    }
+
+    /// The improved design's host loop balances the chair from −5° on motor-encoder counts
+    /// (relative to the chair) and comes back towards its start.
+    #[test]
+    fn host_design_loop_balances_on_motor_encoder_counts() {
+        let trace = closed_loop_trace(Variant::Upright, -5f64.to_radians(), 5000, 1).unwrap();
+        let forces = reference_forces(Variant::Upright, &trace).unwrap();
+        let last = trace.last().unwrap();
+        assert!(last.tilt_rad.abs() < 3f32.to_radians(), "{last:?}");
+        assert!(forces.iter().all(|f| f.is_finite() && f.abs() <= 700.0));
+        // The chair pitched from −5° to upright: the encoder saw that pitch as well as the
+        // roll, so the recorded counts differ from the travel over the floor.
+        let mut chair = Chair::new(Variant::Upright, -5f64.to_radians(), 1).unwrap();
+        let first = chair.sense();
+        let r = chair.plant.params().l1;
+        let mpc = calibrated::design_loop_config().base.metres_per_count;
+        let expected = (r * 5f64.to_radians() / mpc).round() as i32;
+        assert_eq!(first.position_counts, expected);
     }
 }
