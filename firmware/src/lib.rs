@@ -210,6 +210,8 @@ pub fn decode(b: &[u8; INPUT_LEN]) -> Readings {
         gyro: (flags & 1 == 0).then_some(gyro),
         tilt: (flags & 0b1010 == 0).then_some(tilt),
         encoder: (flags & 4 == 0).then_some(encoder),
+        // The PIL host is an ideal force source: the linear duty, no bus voltage.
+        bus_voltage: None,
     }
 }
 

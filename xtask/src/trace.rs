@@ -64,6 +64,7 @@ impl Record {
                 position_counts: self.position_counts,
                 velocity_counts_per_s: self.velocity_counts_per_s,
             }),
+            bus_voltage: None,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! as constants because a microcontroller parses no TOML. A test checks them against
 //! `upright_sim::Config::default()` so the two cannot drift apart.
 
-use crate::{DesignLoopConfig, LoopConfig};
+use crate::{DesignLoopConfig, DriveParams, LoopConfig};
 use upright_control::{
     DisplacementInput, FlsDesign, PaperDesign, UprightController, UprightLimits,
 };
@@ -62,6 +62,25 @@ pub fn design_loop_config() -> DesignLoopConfig {
         },
         wheel_radius_m: WHEEL_RADIUS_M,
         speed_change_limit_m_s2: GRAVITY_M_S2,
+    }
+}
+
+/// The chair's drivetrain for [`crate::DriveModel`]: two 24 V 250 W motors (kt = ke = 0.075,
+/// 0.23 Ω) through 1:24 gearboxes at 85 %, 35 A drivers (`[drivetrain]` of `upright config`;
+/// sources in `upright_plant::drivetrain`), the full pack's 25.2 V as the nominal bus and 30 V
+/// as the largest plausible reading.
+pub fn design_drive_params() -> DriveParams {
+    DriveParams {
+        torque_constant_nm_a: 0.075,
+        back_emf_v_s_rad: 0.075,
+        resistance_ohm: 0.23,
+        gear_ratio: 24.0,
+        efficiency: 0.85,
+        current_limit_a: 35.0,
+        motors: 2,
+        wheel_radius_m: WHEEL_RADIUS_M,
+        nominal_bus_v: 25.2,
+        max_bus_v: 30.0,
     }
 }
 
@@ -312,5 +331,30 @@ mod tests {
         assert_eq!(WHEEL_RADIUS_M, c.plant.l1_m);
         assert_eq!(GRAVITY_M_S2, c.plant.g_m_s2);
         assert!(design_loop_config().validate().is_ok());
+        let d = &c.drivetrain;
+        let p = design_drive_params();
+        assert_eq!(
+            (
+                p.torque_constant_nm_a,
+                p.back_emf_v_s_rad,
+                p.resistance_ohm,
+                p.gear_ratio,
+                p.efficiency,
+                p.current_limit_a,
+                p.motors,
+            ),
+            (
+                d.torque_constant_nm_a,
+                d.back_emf_v_s_rad,
+                d.resistance_ohm,
+                d.gear_ratio,
+                d.efficiency,
+                d.current_limit_a,
+                d.motors,
+            )
+        );
+        let full: f64 =
+            d.battery_ocv_block_v.last().copied().unwrap() * f64::from(d.battery_blocks);
+        assert_eq!(p.nominal_bus_v, full);
     }
 }

@@ -16,11 +16,16 @@
 //!
 //! A board with a two-output gyro (the LPR510AL's `4xOUT` and `OUT`) reads both and hands
 //! [`upright_estimation::dual_range_rate`] of them to its [`RateGyro`](crate::RateGyro).
-//! Validation, the supervisor and the duty are [`ControlLoop`](crate::ControlLoop)'s.
+//! Validation and the supervisor are [`ControlLoop`](crate::ControlLoop)'s; the duty is its
+//! linear [`Duty`] unless a [`DriveModel`] is given ([`DesignLoop::with_drive`]), which inverts
+//! the motors against the wheel's relative speed and the measured bus voltage as the simulated
+//! chair's firmware does.
 
-use crate::hal::{MotorDrive, RateGyro, TiltAccelerometer, WheelEncoder};
+use crate::hal::{BusVoltmeter, MotorDrive, RateGyro, TiltAccelerometer, WheelEncoder};
 use crate::step::{apply_verdict, i32_to_real, screen, EncoderScreen};
-use crate::{Duty, Fault, LoopConfig, LoopConfigError, Readings, StepOutput, Supervisor};
+use crate::{
+    DriveModel, Duty, Fault, LoopConfig, LoopConfigError, Readings, StepOutput, Supervisor,
+};
 use crate::{NoSupervisor, SupervisorInput};
 use upright_control::{BalanceController, Measurement};
 use upright_estimation::{ChairOdometry, TiltEstimator};
@@ -68,6 +73,7 @@ pub struct DesignLoop<T, F, C, S = NoSupervisor> {
     controller: C,
     supervisor: S,
     duty: Duty<T>,
+    drive: Option<DriveModel<T>>,
     filter_every: u32,
     dt: T,
     max_rate: T,
@@ -114,6 +120,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             controller,
             supervisor,
             duty: Duty::new(base.force_at_full_duty_n),
+            drive: None,
             filter_every: base.kalman_every,
             dt: T::from_f64(base.control_dt_s),
             max_rate: T::from_f64(base.max_rate_rad_s),
@@ -127,9 +134,22 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         })
     }
 
-    /// The duty conversion in use.
+    /// The linear duty conversion (used when no drive model is set).
     pub fn duty(&self) -> &Duty<T> {
         &self.duty
+    }
+
+    /// Turns the force into a duty through `drive` (back-EMF of the wheel's speed relative to
+    /// the chair, from the encoder, and the bus voltage of [`Readings::bus_voltage`]) instead of
+    /// the linear [`Duty`].
+    pub fn with_drive(mut self, drive: DriveModel<T>) -> Self {
+        self.drive = Some(drive);
+        self
+    }
+
+    /// The drive model, if set.
+    pub fn drive(&self) -> Option<&DriveModel<T>> {
+        self.drive.as_ref()
     }
 
     /// The filter.
@@ -162,17 +182,21 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
 
     /// Reads the sensors, runs [`step`](Self::step) and drives the motor, as
     /// [`ControlLoop::tick`](crate::ControlLoop::tick).
-    pub fn tick<G, A, E, M>(
+    /// [`NoBusVoltmeter`](crate::NoBusVoltmeter) makes a drive model assume its nominal
+    /// voltage.
+    pub fn tick<G, A, E, V, M>(
         &mut self,
         gyro: &mut G,
         accelerometer: &mut A,
         encoder: &mut E,
+        bus: &mut V,
         motor: &mut M,
     ) -> (StepOutput<T>, bool)
     where
         G: RateGyro,
         A: TiltAccelerometer,
         E: WheelEncoder,
+        V: BusVoltmeter,
         M: MotorDrive,
     {
         let readings = Readings {
@@ -183,6 +207,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
                 None
             },
             encoder: encoder.read().ok(),
+            bus_voltage: bus.read_bus_voltage().ok(),
         };
         let out = self.step(&readings);
         let ok = motor.set(out.duty).is_ok();
@@ -242,14 +267,17 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             Some(Fault::NoTiltYet)
         });
         let mut out = upright_control::ControlOutput::default();
+        let mut wheel_rate = None;
         if let (None, Ok(rate), Ok((counts, counts_per_s))) = (fault, gyro, encoder) {
             let span = self.dt * i32_to_real::<T>(self.periods_since_measure_i32());
             self.periods_since_measure = 0;
+            let relative_rate = i32_to_real::<T>(counts_per_s) * self.rad_per_count;
+            wheel_rate = Some(relative_rate);
             let m = self.odometry.measure(
                 &mut self.filter,
                 rate,
                 i32_to_real::<T>(counts) * self.rad_per_count,
-                i32_to_real::<T>(counts_per_s) * self.rad_per_count,
+                relative_rate,
                 span,
             );
             measurement = Measurement {
@@ -272,13 +300,23 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             tilt_fault,
         });
         let force = apply_verdict(force, verdict);
+        let duty = match (&self.drive, wheel_rate) {
+            (Some(d), Some(w)) if fault.is_none() => {
+                let bus = readings.bus_voltage.map(|r| T::from_f32(r.value));
+                d.duty_command(force, w, d.bus_or_nominal(bus))
+            }
+            // A fault has made the force 0 N, and without the wheel's speed no duty is known
+            // to give it: coast.
+            (Some(_), _) => 0,
+            (None, _) => self.duty.of(force),
+        };
         StepOutput {
             force,
             u_theta: out.u_theta,
             u_z: out.u_z,
             theta_hat: self.odometry.angle(),
             measurement,
-            duty: self.duty.of(force),
+            duty,
             fault,
             tilt_fault,
             kalman,
@@ -330,6 +368,7 @@ mod tests {
                 position_counts: counts,
                 velocity_counts_per_s: counts_per_s,
             }),
+            bus_voltage: None,
         }
     }
 
@@ -405,6 +444,39 @@ mod tests {
     }
 
     #[test]
+    fn the_drive_model_asks_more_duty_of_a_faster_wheel_and_a_weaker_battery() {
+        let drive = DriveModel::<f64>::new(&crate::calibrated::design_drive_params()).unwrap();
+        let mut d = design().with_drive(drive);
+        for k in 0..11 {
+            d.step(&readings(k, 0.0, 0.0, 0, 0));
+        }
+        // 100 N asked at rest on a 24 V bus: i = 100·0.145/(2·24·0.075·0.85) = 4.74 A,
+        // d = 0.23·4.74/24 = 0.0454.
+        let mut r = readings(11, 0.0, 0.0, 0, 0);
+        r.bus_voltage = Some(Reading {
+            value: 24.0,
+            sequence: 0,
+        });
+        let at_rest = drive.duty(100.0, 0.0, 24.0);
+        assert!(
+            (at_rest - 0.23 * (100.0 * 0.145 / (2.0 * 24.0 * 0.075 * 0.85)) / 24.0).abs() < 1e-12
+        );
+        // The wheel turning forward at 5 rad/s relative to the chair: + ke N ω / V.
+        let rolling = drive.duty(100.0, 5.0, 24.0);
+        assert!((rolling - at_rest - 0.075 * 24.0 * 5.0 / 24.0).abs() < 1e-12);
+        assert!(drive.duty(100.0, 0.0, 20.0) > at_rest);
+        // Out of range or missing bus readings fall back on the nominal voltage.
+        assert_eq!(drive.bus_or_nominal(Some(f64::NAN)), 25.2);
+        assert_eq!(drive.bus_or_nominal(Some(100.0)), 25.2);
+        assert_eq!(drive.bus_or_nominal(None), 25.2);
+        assert_eq!(drive.bus_or_nominal(Some(23.0)), 23.0);
+        // In the loop, the duty is the model's for the step's own force.
+        let out = d.step(&r);
+        assert_eq!(out.fault, None);
+        assert_eq!(out.duty, drive.duty_command(out.force, 0.0, 24.0));
+    }
+
+    #[test]
     fn a_bad_configuration_names_its_field() {
         let mut c = design_loop_config();
         c.wheel_radius_m = f64::NAN;
@@ -435,12 +507,16 @@ mod tests {
         #[test]
         fn no_reading_makes_the_command_not_a_number(
             seq in proptest::collection::vec(
-                (any::<Option<(f32, u32)>>(), any::<Option<(f32, u32)>>(), any::<Option<(i32, i32)>>()),
+                (any::<Option<(f32, u32)>>(), any::<Option<(f32, u32)>>(), any::<Option<(i32, i32)>>(), any::<Option<(f32, u32)>>()),
                 1..200,
-            )
+            ),
+            with_drive in any::<bool>(),
         ) {
             let mut d = design();
-            for (g, t, e) in seq {
+            if with_drive {
+                d = d.with_drive(DriveModel::new(&crate::calibrated::design_drive_params()).unwrap());
+            }
+            for (g, t, e, b) in seq {
                 let r = Readings {
                     gyro: g.map(|(value, sequence)| Reading { value, sequence }),
                     tilt: t.map(|(value, sequence)| Reading { value, sequence }),
@@ -448,11 +524,16 @@ mod tests {
                         position_counts,
                         velocity_counts_per_s,
                     }),
+                    bus_voltage: b.map(|(value, sequence)| Reading { value, sequence }),
                 };
                 let out = d.step(&r);
                 prop_assert!(out.force.is_finite());
                 prop_assert!(out.force.abs() <= 700.0);
                 prop_assert!(out.theta_hat.is_finite());
+                prop_assert!(out.duty.unsigned_abs() <= crate::DUTY_FULL_SCALE.unsigned_abs());
+                if out.fault.is_some() {
+                    prop_assert_eq!(out.duty, 0);
+                }
             }
         }
     }

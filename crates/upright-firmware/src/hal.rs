@@ -53,6 +53,26 @@ pub trait WheelEncoder {
     fn read(&mut self) -> Result<EncoderReading, Self::Error>;
 }
 
+/// The motor bus (battery) voltage, for a duty that compensates the battery's sag
+/// ([`crate::DriveModel`]).
+pub trait BusVoltmeter {
+    /// A bus or device error.
+    type Error;
+    /// The bus voltage in V (`value`), with the converter's sample counter.
+    fn read_bus_voltage(&mut self) -> Result<Reading, Self::Error>;
+}
+
+/// No bus voltmeter: the drive model then assumes its nominal voltage.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoBusVoltmeter;
+
+impl BusVoltmeter for NoBusVoltmeter {
+    type Error = ();
+    fn read_bus_voltage(&mut self) -> Result<Reading, Self::Error> {
+        Err(())
+    }
+}
+
 /// Whatever turns a signed duty command into motor torque.
 pub trait MotorDrive {
     /// A PWM or pin error.

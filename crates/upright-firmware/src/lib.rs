@@ -48,6 +48,7 @@ extern crate std;
 
 pub mod calibrated;
 mod design;
+mod drive;
 #[rustfmt::skip]
 #[allow(clippy::all, clippy::pedantic)] // generated
 pub mod flash;
@@ -55,9 +56,10 @@ mod hal;
 mod step;
 
 pub use design::{DesignLoop, DesignLoopConfig};
+pub use drive::{DriveModel, DriveParams};
 pub use hal::{
-    EncoderReading, MotorDrive, NoMotor, PwmMotor, RateGyro, Reading, TiltAccelerometer,
-    WheelEncoder,
+    BusVoltmeter, EncoderReading, MotorDrive, NoBusVoltmeter, NoMotor, PwmMotor, RateGyro, Reading,
+    TiltAccelerometer, WheelEncoder,
 };
 pub use step::{
     ControlLoop, Duty, Fault, LoopConfig, LoopConfigError, NoSupervisor, Readings, StepOutput,

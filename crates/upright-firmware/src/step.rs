@@ -92,6 +92,9 @@ pub struct Readings {
     pub tilt: Option<Reading>,
     /// The wheel encoder.
     pub encoder: Option<EncoderReading>,
+    /// The motor bus voltage, V (used by [`crate::DesignLoop`] with a [`crate::DriveModel`];
+    /// ignored by [`ControlLoop`]).
+    pub bus_voltage: Option<Reading>,
 }
 
 /// A reason a reading was not used.
@@ -440,6 +443,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
                 None
             },
             encoder: encoder.read().ok(),
+            bus_voltage: None,
         };
         let out = self.step(&readings);
         let ok = motor.set(out.duty).is_ok();

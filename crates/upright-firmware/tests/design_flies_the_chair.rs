@@ -12,8 +12,12 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use upright_estimation::dual_range_rate;
-use upright_firmware::calibrated::{design_loop_config, upright_controller, upright_filter};
-use upright_firmware::{DesignLoop, EncoderReading, NoSupervisor, Reading, Readings};
+use upright_firmware::calibrated::{
+    design_drive_params, design_loop_config, upright_controller, upright_filter,
+};
+use upright_firmware::{
+    DesignLoop, DriveModel, EncoderReading, NoSupervisor, Reading, Readings, DUTY_FULL_SCALE,
+};
 use upright_num::Real;
 use upright_plant::{ChairPlant, Command, FloorPreset, Plant, State};
 use upright_sim::chair::{self as chair_io, ChairInputs, FloorProfile, Push};
@@ -80,8 +84,19 @@ fn simulated(c: &Case) -> Flight {
     }
 }
 
+/// Who turns the loop's force into the motors' duty.
+#[derive(Clone, Copy, PartialEq)]
+enum DutyBy {
+    /// The rig, with the simulator's firmware code (`Drivetrain::force_to_duty`): the same duty
+    /// as the simulated design, to compare the two.
+    Simulator,
+    /// The loop itself, through its `DriveModel` and the bus voltage it was given: what a
+    /// board sends to the H-bridge.
+    Firmware,
+}
+
 /// The firmware's loop in precision `T` on the same chair.
-fn flown<T: Real>(c: &Case) -> Flight {
+fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
     let config = Config::default();
     let params = config.wheelchair_params().unwrap();
     let dt = config.simulation.control_dt_s;
@@ -134,6 +149,9 @@ fn flown<T: Real>(c: &Case) -> Flight {
         NoSupervisor,
     )
     .unwrap();
+    if duty_by == DutyBy::Firmware {
+        fw = fw.with_drive(DriveModel::new(&design_drive_params()).unwrap());
+    }
     // As the simulator does, and a board that reads the tilt once before releasing the chair.
     fw.start_from(T::from_f64(first as f32 as f64));
 
@@ -182,6 +200,14 @@ fn flown<T: Real>(c: &Case) -> Flight {
         } else {
             ((count - old) as f64 / span).round() as i32
         };
+        // The bus voltage through a 1:10 divider on the ADC (the open-circuit voltage before
+        // the first step), as the simulator's firmware reads it.
+        let bus = plant.output().drive.bus_voltage;
+        let bus = if bus > 0.0 {
+            10.0 * model.adc.quantise(0.1 * bus)
+        } else {
+            drivetrain.battery.ocv(config.drivetrain.initial_soc)
+        };
         let sequence = k as u32;
         let readings = Readings {
             gyro: Some(Reading {
@@ -196,6 +222,10 @@ fn flown<T: Real>(c: &Case) -> Flight {
                 position_counts: count as i32,
                 velocity_counts_per_s: counts_per_s,
             }),
+            bus_voltage: Some(Reading {
+                value: bus as f32,
+                sequence,
+            }),
         };
         let out = fw.step(&readings);
         if out.fault.is_some() {
@@ -205,13 +235,10 @@ fn flown<T: Real>(c: &Case) -> Flight {
         // chair from the encoder, the bus voltage read through a 1:10 divider.
         let rel = (counts[k % window] - counts[(k + 1) % window]) as f64 * enc.rad_per_count()
             / ((k.min(window - 1)).max(1) as f64 * dt);
-        let bus = plant.output().drive.bus_voltage;
-        let bus = if bus > 0.0 {
-            10.0 * model.adc.quantise(0.1 * bus)
-        } else {
-            drivetrain.battery.ocv(config.drivetrain.initial_soc)
+        let duty = match duty_by {
+            DutyBy::Simulator => drivetrain.force_to_duty(out.force.to_f64(), rel, bus, params.l1),
+            DutyBy::Firmware => f64::from(out.duty) / f64::from(DUTY_FULL_SCALE),
         };
-        let duty = drivetrain.force_to_duty(out.force.to_f64(), rel, bus, params.l1);
         let d = inputs.at(t, dt, s.z);
         plant.step_with(Command::Duty(duty), &d, dt);
         accelerations = plant.accelerations();
@@ -243,7 +270,7 @@ fn the_firmware_flies_the_chair_as_the_simulated_design_does() {
         seed: 3,
     };
     let sim = simulated(&case);
-    let fw = flown::<f64>(&case);
+    let fw = flown::<f64>(&case, DutyBy::Simulator);
     assert_eq!(sim.fell_at, None);
     assert_eq!(fw.fell_at, None);
     assert_eq!((sim.faults, fw.faults), (0, 0));
@@ -264,6 +291,58 @@ fn the_firmware_flies_the_chair_as_the_simulated_design_does() {
 }
 
 #[test]
+fn the_firmware_s_drive_model_is_the_simulator_s_inversion_and_the_plant_gives_the_force() {
+    let config = Config::default();
+    let drivetrain = chair_io::drivetrain_from(&config.drivetrain);
+    let model = DriveModel::<f64>::new(&design_drive_params()).unwrap();
+    let r = config.plant.l1_m;
+    let mut stiff = drivetrain;
+    stiff.battery.internal_resistance = 0.0;
+    // The state of charge whose open-circuit voltage is `bus` (the table is linear between
+    // 23.2 V and 25.2 V on two blocks).
+    let soc_at = |bus: f64| {
+        let mut lo = 0.0;
+        let mut hi = 1.0;
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if stiff.battery.ocv(mid) < bus {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let mut worst = 0.0f64;
+    for i in 0..=40 {
+        let force = -800.0 + 40.0 * i as f64;
+        for j in 0..=20 {
+            let rate = -12.0 + 1.2 * j as f64;
+            for bus in [23.5, 24.4, 25.2] {
+                let ours = model.duty(force, rate, bus);
+                let theirs = drivetrain.force_to_duty(force, rate, bus, r);
+                assert_eq!(ours, theirs, "F {force} N, ω {rate} rad/s, {bus} V");
+                // And the plant's forward model gives the force back wherever neither the duty
+                // nor the current limit binds, on a battery without internal resistance (the
+                // inversion, as firmware, neglects the drop its own current causes).
+                let m = &drivetrain.motor;
+                let eta = if force * rate >= 0.0 {
+                    m.efficiency
+                } else {
+                    1.0 / m.efficiency
+                };
+                let current = force * r / (2.0 * m.gear_ratio * m.torque_constant * eta);
+                if ours.abs() < 0.999 && current.abs() < m.current_limit {
+                    let out = stiff.output(ours, rate, soc_at(bus));
+                    worst = worst.max((out.wheel_torque / r - force).abs());
+                }
+            }
+        }
+    }
+    assert!(worst < 1e-6, "{worst} N");
+}
+
+#[test]
 fn the_f32_firmware_balances_every_iso_payload_on_every_floor_and_takes_the_push() {
     for (i, floor) in [FloorPreset::Carpet, FloorPreset::Cement, FloorPreset::Tile]
         .into_iter()
@@ -278,7 +357,7 @@ fn the_f32_firmware_balances_every_iso_payload_on_every_floor_and_takes_the_push
                 seconds: 15.0,
                 seed: 10 + (5 * i + j) as u64,
             };
-            let fw = flown::<f32>(&case);
+            let fw = flown::<f32>(&case, DutyBy::Firmware);
             let name = format!("{} at {payload_kg} kg", floor.name());
             assert_eq!(fw.fell_at, None, "{name}");
             assert_eq!(fw.faults, 0, "{name}");
@@ -309,7 +388,7 @@ fn the_firmware_recovers_a_30_degree_start_on_tile_with_no_user() {
             seconds: 10.0,
             seed: 1,
         };
-        let fw = flown::<f32>(&case);
+        let fw = flown::<f32>(&case, DutyBy::Firmware);
         assert_eq!(fw.fell_at, None, "from {theta0_deg}°");
     }
 }
