@@ -353,8 +353,19 @@ pub fn floor_from(preset: FloorPreset, c: &crate::config::FloorConfig) -> Floor<
     if let Some(crr) = c.rolling_resistance {
         floor.rolling_resistance = crr;
     }
-    if let (Some(gd), Some(spec)) = (c.roughness_gd_n0_m3, floor.roughness.as_mut()) {
-        spec.gd_n0_m3 = gd;
+    if let Some(spec) = floor.roughness.as_mut() {
+        if let Some(gd) = c.roughness_gd_n0_m3 {
+            spec.gd_n0_m3 = gd;
+        }
+        if let Some(w) = c.roughness_waviness {
+            spec.waviness = w;
+        }
+        if let Some(n) = c.roughness_n_min_cycles_m {
+            spec.n_min_cycles_m = n;
+        }
+        if let Some(n) = c.roughness_n_max_cycles_m {
+            spec.n_max_cycles_m = n;
+        }
     }
     floor
 }
@@ -592,5 +603,47 @@ mod tests {
         let f = floor_from(t.floor_preset().unwrap(), &t.floor);
         assert!((f.traction.unwrap().peak_mu - 0.4).abs() < 1e-9);
         assert_eq!(f.rolling_resistance, 0.02);
+    }
+
+    #[test]
+    fn the_roughness_band_and_waviness_can_be_set_and_are_checked() {
+        let with = |extra: &str| {
+            DEFAULT_TOML.replace(
+                "preset = \"ideal\"",
+                &format!("preset = \"carpet\"\n{extra}"),
+            )
+        };
+        let t = Config::from_toml(&with(
+            "roughness_waviness = 2.5\nroughness_n_min_cycles_m = 1.0\nroughness_n_max_cycles_m = 4.0",
+        ))
+        .unwrap();
+        let spec = floor_from(t.floor_preset().unwrap(), &t.floor)
+            .roughness
+            .unwrap();
+        assert_eq!(
+            (spec.waviness, spec.n_min_cycles_m, spec.n_max_cycles_m),
+            (2.5, 1.0, 4.0)
+        );
+        // The generated profile holds the band's variance: for w = 2.5 the integral of
+        // G_d(n0) (n/n0)^-2.5 over [1, 4] cycles/m, against the sample variance of the heights.
+        let profile = FloorProfile::generate(&spec, 400.0, 3);
+        let h = profile.heights();
+        let mean = h.iter().sum::<f64>() / h.len() as f64;
+        let var = h.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / h.len() as f64;
+        let (g0, n0) = (spec.gd_n0_m3, spec.n0_cycles_m);
+        let expected = g0 * n0.powf(2.5) * (1.0f64.powf(-1.5) - 4.0f64.powf(-1.5)) / 1.5;
+        assert!((var / expected - 1.0).abs() < 0.3, "{var:e} vs {expected:e}");
+        for (extra, field) in [
+            ("roughness_waviness = 0.0", "floor.roughness_waviness"),
+            ("roughness_n_min_cycles_m = -1.0", "floor.roughness_n_min_cycles_m"),
+            ("roughness_n_max_cycles_m = 500.0", "floor.roughness_n_max_cycles_m"),
+            (
+                "roughness_n_min_cycles_m = 5.0\nroughness_n_max_cycles_m = 2.0",
+                "floor.roughness_n_min_cycles_m",
+            ),
+        ] {
+            let e = Config::from_toml(&with(extra)).unwrap_err().to_string();
+            assert!(e.contains(field), "{extra}: {e}");
+        }
     }
 }

@@ -183,6 +183,16 @@ pub struct FloorConfig {
     pub rolling_resistance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub roughness_gd_n0_m3: Option<f64>,
+    /// ISO 8608 waviness `w` of the roughness spectrum (2 for the standard's classes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roughness_waviness: Option<f64>,
+    /// Lowest spatial frequency of the generated profile, cycles/m (default 0.1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roughness_n_min_cycles_m: Option<f64>,
+    /// Highest spatial frequency of the generated profile, cycles/m (default 20: the tyre's
+    /// enveloping of shorter waves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roughness_n_max_cycles_m: Option<f64>,
 }
 
 impl Default for FloorConfig {
@@ -556,6 +566,35 @@ impl Config {
         }
         if let Some(g) = self.floor.roughness_gd_n0_m3 {
             non_negative("floor.roughness_gd_n0_m3", g)?;
+        }
+        if let Some(w) = self.floor.roughness_waviness {
+            if !(finite("floor.roughness_waviness", w)? > 0.0 && w <= 5.0) {
+                return Err(invalid("floor.roughness_waviness", "must lie in (0, 5]"));
+            }
+        }
+        let band = (
+            self.floor.roughness_n_min_cycles_m.unwrap_or(0.1),
+            self.floor.roughness_n_max_cycles_m.unwrap_or(20.0),
+        );
+        if let Some(n) = self.floor.roughness_n_min_cycles_m {
+            positive("floor.roughness_n_min_cycles_m", n)?;
+        }
+        if let Some(n) = self.floor.roughness_n_max_cycles_m {
+            positive("floor.roughness_n_max_cycles_m", n)?;
+            // The profile is tabulated at 1/(8 n_max): beyond 100 cycles/m (1 cm waves, well
+            // inside a tyre's contact patch) the table would grow past what a run needs.
+            if n > 100.0 {
+                return Err(invalid(
+                    "floor.roughness_n_max_cycles_m",
+                    "must be at most 100 cycles/m",
+                ));
+            }
+        }
+        if band.0 >= band.1 {
+            return Err(invalid(
+                "floor.roughness_n_min_cycles_m",
+                format!("must be below roughness_n_max_cycles_m ({} >= {})", band.0, band.1),
+            ));
         }
         let up = &self.upright;
         for (i, q) in up.q_diag.iter().enumerate() {
