@@ -288,11 +288,9 @@ pub fn paper_loop<C: BalanceController<R>>(controller: Option<C>) -> Option<Pape
 /// The improved design's loop, its constants from `upright_firmware::calibrated`.
 pub fn upright_loop() -> Option<UprightLoop> {
     let config = calibrated::design_loop_config();
-    let base = config.base;
     DesignLoop::new(
         &config,
         calibrated::upright_filter::<R>().ok()?,
-        base.control_dt_s * f64::from(base.kalman_every),
         calibrated::upright_controller::<R>(),
         NoSupervisor,
     )

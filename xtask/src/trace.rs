@@ -195,12 +195,10 @@ pub fn host_loop(v: Variant) -> Result<HostLoop, String> {
     let c = match v {
         Variant::Upright => {
             let config = calibrated::design_loop_config();
-            let filter_dt = config.base.control_dt_s * f64::from(config.base.kalman_every);
             let filter = calibrated::upright_filter::<f64>().map_err(|e| e.to_string())?;
             return DesignLoop::new(
                 &config,
                 filter,
-                filter_dt,
                 calibrated::upright_controller::<f64>(),
                 NoSupervisor,
             )

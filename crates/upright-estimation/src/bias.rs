@@ -289,6 +289,9 @@ impl<T: Real> TiltKalmanBias<T> {
 }
 
 impl<T: Real> TiltEstimator<T> for TiltKalmanBias<T> {
+    fn sample_time(&self) -> T {
+        self.dt()
+    }
     fn update(&mut self, gyro_rad_s: T, accel_angle_rad: T) -> Estimate<T> {
         TiltKalmanBias::update(self, gyro_rad_s, accel_angle_rad)
     }

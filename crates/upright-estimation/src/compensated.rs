@@ -113,8 +113,17 @@ impl<T: Real> TiltEstimator<T> for CompensatedTilt<T> {
     }
     fn reset(&mut self, angle_rad: T) {
         self.inner.reset(angle_rad);
+        self.motion_lost();
+    }
+    fn motion_lost(&mut self) {
+        // Without the wheel speed the last acceleration would be applied to every reading for
+        // as long as the outage lasts (up to 1 g: a 45° correction); the plain two-state
+        // filter is the safer guess until the speed is back.
         self.last_velocity = None;
         self.acceleration = T::ZERO;
+    }
+    fn sample_time(&self) -> T {
+        self.inner.dt()
     }
     fn observe_motion(&mut self, wheel_speed_m_s: T, gyro_rad_s: T, dt: T) {
         if !(wheel_speed_m_s.is_finite() && dt.is_finite() && dt > T::ZERO) {
@@ -257,5 +266,26 @@ mod tests {
             -1.0
         )
         .is_err());
+    }
+
+    #[test]
+    fn a_lost_wheel_speed_stops_the_compensation() {
+        let noise = BiasNoise {
+            q_rate: 0.01,
+            q_bias: 1e-4,
+            r: 2.0,
+        };
+        let mut f = CompensatedTilt::new(0.01, noise, 0.0, 1e-4, 1e-4, 0.25, 9.81, 0.0).unwrap();
+        // 3 m/s² of acceleration seen by the wheels.
+        f.observe_motion(0.0, 0.0, 1e-3);
+        f.observe_motion(0.003, 0.0, 1e-3);
+        assert!((f.acceleration() - 3.0).abs() < 1e-9);
+        assert!(f.correction() > 0.29);
+        f.motion_lost();
+        assert_eq!((f.acceleration(), f.correction()), (0.0, 0.0));
+        // The next speed starts a new difference instead of differencing across the gap.
+        f.observe_motion(1.0, 0.0, 1e-3);
+        assert_eq!(f.acceleration(), 0.0);
+        assert!((f.sample_time() - 0.01).abs() < 1e-15);
     }
 }

@@ -82,6 +82,9 @@ impl<T: Real> ComplementaryFilter<T> {
 }
 
 impl<T: Real> TiltEstimator<T> for ComplementaryFilter<T> {
+    fn sample_time(&self) -> T {
+        self.dt()
+    }
     fn update(&mut self, gyro_rad_s: T, accel_angle_rad: T) -> Estimate<T> {
         ComplementaryFilter::update(self, gyro_rad_s, accel_angle_rad)
     }

@@ -209,6 +209,9 @@ impl<T: Real> TiltKalman<T> {
 }
 
 impl<T: Real> TiltEstimator<T> for TiltKalman<T> {
+    fn sample_time(&self) -> T {
+        self.dt()
+    }
     fn update(&mut self, gyro_rad_s: T, accel_angle_rad: T) -> Estimate<T> {
         TiltKalman::update(self, gyro_rad_s, accel_angle_rad)
     }

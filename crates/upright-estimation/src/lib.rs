@@ -149,6 +149,11 @@ pub trait TiltEstimator<T: Real> {
     /// control period `dt` (s), for filters that compensate the accelerometer for the chair's
     /// own acceleration ([`CompensatedTilt`]); the others ignore it.
     fn observe_motion(&mut self, _wheel_speed_m_s: T, _gyro_rad_s: T, _dt: T) {}
+    /// Says that the wheel speed is unknown for now (the encoders failed): a filter that
+    /// compensates with it must stop applying what it last derived.
+    fn motion_lost(&mut self) {}
+    /// The sample time the filter was built for, s.
+    fn sample_time(&self) -> T;
 }
 
 /// Why a filter could not be constructed.

@@ -150,6 +150,9 @@ mod tests {
             0.2
         }
         fn reset(&mut self, _a: f64) {}
+        fn sample_time(&self) -> f64 {
+            0.01
+        }
         fn observe_motion(&mut self, v: f64, w: f64, dt: f64) {
             self.seen = Some((v, w, dt));
         }

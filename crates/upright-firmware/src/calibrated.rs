@@ -67,8 +67,9 @@ pub fn design_loop_config() -> DesignLoopConfig {
 
 /// The chair's drivetrain for [`crate::DriveModel`]: two 24 V 250 W motors (kt = ke = 0.075,
 /// 0.23 Ω) through 1:24 gearboxes at 85 %, 35 A drivers (`[drivetrain]` of `upright config`;
-/// sources in `upright_plant::drivetrain`), the full pack's 25.2 V as the nominal bus and 30 V
-/// as the largest plausible reading.
+/// sources in `upright_plant::drivetrain`), the full pack's 25.2 V as the nominal bus, and
+/// 16–30 V as plausible readings (an empty pack under the driver's full current sags to
+/// ≈ 20 V: 23.2 V open-circuit behind 0.04 Ω at 70 A, plus the wiring).
 pub fn design_drive_params() -> DriveParams {
     DriveParams {
         torque_constant_nm_a: 0.075,
@@ -80,6 +81,7 @@ pub fn design_drive_params() -> DriveParams {
         motors: 2,
         wheel_radius_m: WHEEL_RADIUS_M,
         nominal_bus_v: 25.2,
+        min_bus_v: 16.0,
         max_bus_v: 30.0,
     }
 }

@@ -22,7 +22,7 @@
 //! chair's firmware does.
 
 use crate::hal::{BusVoltmeter, MotorDrive, RateGyro, TiltAccelerometer, WheelEncoder};
-use crate::step::{apply_verdict, i32_to_real, screen, EncoderScreen};
+use crate::step::{apply_verdict, f64_to_f32, i32_to_real, scaled, screen, EncoderScreen};
 use crate::{
     DriveModel, Duty, Fault, LoopConfig, LoopConfigError, Readings, StepOutput, Supervisor,
 };
@@ -78,8 +78,9 @@ pub struct DesignLoop<T, F, C, S = NoSupervisor> {
     dt: T,
     max_rate: T,
     max_tilt: T,
-    rad_per_count: T,
+    rad_per_count: f32,
     encoder: EncoderScreen,
+    last_wheel_rate: Option<T>,
     tick: u32,
     periods_since_measure: u32,
     last_gyro_sequence: Option<u32>,
@@ -90,18 +91,17 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     DesignLoop<T, F, C, S>
 {
     /// A loop from its configuration, a filter whose sample time is `control_dt_s ×
-    /// kalman_every` (`filter_dt_s`, checked), a controller and a supervisor.
+    /// kalman_every` (checked), a controller and a supervisor.
     pub fn new(
         config: &DesignLoopConfig,
         filter: F,
-        filter_dt_s: f64,
         controller: C,
         supervisor: S,
     ) -> Result<Self, LoopConfigError> {
         config.validate()?;
         let base = &config.base;
         let want_dt = base.control_dt_s * f64::from(base.kalman_every);
-        let close = (filter_dt_s - want_dt).abs() <= 1e-6 * want_dt;
+        let close = (filter.sample_time().to_f64() - want_dt).abs() <= 1e-6 * want_dt;
         if !close {
             return Err(LoopConfigError::Parameter(
                 "filter sample time (control_dt_s x kalman_every)",
@@ -125,8 +125,9 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             dt: T::from_f64(base.control_dt_s),
             max_rate: T::from_f64(base.max_rate_rad_s),
             max_tilt: T::from_f64(base.max_tilt_rad),
-            rad_per_count: T::from_f64(base.metres_per_count / config.wheel_radius_m),
+            rad_per_count: f64_to_f32(base.metres_per_count / config.wheel_radius_m),
             encoder: EncoderScreen::new(base),
+            last_wheel_rate: None,
             tick: 0,
             periods_since_measure: 0,
             last_gyro_sequence: None,
@@ -164,14 +165,16 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
 
     /// Starts the filter (and the displacement's zero) from a known tilt, rad, instead of the
     /// first valid reading: for a board that averages the accelerometer at rest before it
-    /// releases the chair. A non-finite angle is ignored. Before the first step only; later it
-    /// restarts the odometry's zero as well.
-    pub fn start_from(&mut self, angle_rad: T) {
-        if angle_rad.is_finite() {
-            self.filter.reset(angle_rad);
-            self.odometry.restart(angle_rad);
-            self.started = true;
+    /// releases the chair. Only before the first step (`false`, and nothing changed, after it
+    /// or for a non-finite angle).
+    pub fn start_from(&mut self, angle_rad: T) -> bool {
+        if self.tick != 0 || !angle_rad.is_finite() {
+            return false;
         }
+        self.filter.reset(angle_rad);
+        self.odometry.restart(angle_rad);
+        self.started = true;
+        true
     }
 
     /// Whether the filter runs in the coming period (so the accelerometer is needed).
@@ -217,7 +220,8 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     /// One control period. Never panics, never allocates; every input is allowed. Validation
     /// and its faults are [`ControlLoop::step`](crate::ControlLoop::step)'s; a period with a
     /// bad gyro or encoder commands 0 N and leaves the odometry alone (its next speed step
-    /// spans the missed periods).
+    /// spans the missed periods, and the encoder's jump bound grows with them); a bad encoder
+    /// also tells the filter the motion is lost ([`TiltEstimator::motion_lost`]).
     pub fn step(&mut self, readings: &Readings) -> StepOutput<T> {
         let filter_due = self.filter_due();
         self.tick = self.tick.wrapping_add(1);
@@ -229,7 +233,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             self.max_rate,
             [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
         );
-        let encoder = self.encoder.screen(readings.encoder);
+        let mut encoder = self.encoder.screen(readings.encoder);
         let mut tilt_fault = None;
         let mut kalman = None;
 
@@ -244,6 +248,10 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
                 if !self.started {
                     self.filter.reset(angle);
                     self.odometry.restart(angle);
+                    // The displacement is measured from here, where its pitch reference was
+                    // taken (the encoder may have been read for periods before a valid tilt).
+                    self.encoder.rezero();
+                    encoder = encoder.map(|(_, v)| (0, v));
                     self.started = true;
                 }
             }
@@ -267,17 +275,22 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             Some(Fault::NoTiltYet)
         });
         let mut out = upright_control::ControlOutput::default();
-        let mut wheel_rate = None;
+        match encoder {
+            Ok((_, counts_per_s)) => {
+                self.last_wheel_rate = Some(scaled::<T>(counts_per_s, self.rad_per_count));
+            }
+            // The compensated filter must not keep applying an acceleration it can no longer
+            // follow.
+            Err(_) => self.filter.motion_lost(),
+        }
         if let (None, Ok(rate), Ok((counts, counts_per_s))) = (fault, gyro, encoder) {
             let span = self.dt * i32_to_real::<T>(self.periods_since_measure_i32());
             self.periods_since_measure = 0;
-            let relative_rate = i32_to_real::<T>(counts_per_s) * self.rad_per_count;
-            wheel_rate = Some(relative_rate);
             let m = self.odometry.measure(
                 &mut self.filter,
                 rate,
-                i32_to_real::<T>(counts) * self.rad_per_count,
-                relative_rate,
+                scaled::<T>(counts, self.rad_per_count),
+                scaled::<T>(counts_per_s, self.rad_per_count),
                 span,
             );
             measurement = Measurement {
@@ -300,14 +313,16 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             tilt_fault,
         });
         let force = apply_verdict(force, verdict);
-        let duty = match (&self.drive, wheel_rate) {
-            (Some(d), Some(w)) if fault.is_none() => {
+        // With a drive model even 0 N needs a duty: duty 0 shorts the motors, which brake the
+        // turning wheel (at 0.6 m/s relative, with the driver's full 35 A). So the back-EMF of
+        // the last known wheel speed is matched whenever the force is 0 N for a fault; before
+        // any encoder reading, 0.
+        let duty = match (&self.drive, self.last_wheel_rate) {
+            (Some(d), Some(w)) => {
                 let bus = readings.bus_voltage.map(|r| T::from_f32(r.value));
                 d.duty_command(force, w, d.bus_or_nominal(bus))
             }
-            // A fault has made the force 0 N, and without the wheel's speed no duty is known
-            // to give it: coast.
-            (Some(_), _) => 0,
+            (Some(_), None) => 0,
             (None, _) => self.duty.of(force),
         };
         StepOutput {
@@ -334,6 +349,7 @@ mod tests {
     use crate::calibrated::{design_loop_config, upright_controller, upright_filter};
     use crate::{EncoderReading, Reading};
     use proptest::prelude::*;
+    use upright_num::Fixed64;
 
     type Design = DesignLoop<
         f64,
@@ -343,11 +359,9 @@ mod tests {
 
     fn design() -> Design {
         let c = design_loop_config();
-        let dt = c.base.control_dt_s * f64::from(c.base.kalman_every);
         DesignLoop::new(
             &c,
             upright_filter().unwrap(),
-            dt,
             upright_controller(),
             NoSupervisor,
         )
@@ -387,22 +401,17 @@ mod tests {
             let counts_per_s = (-w / rad_per_count).round() as i32;
             let out = d.step(&readings(k, w as f32, (w * t) as f32, counts, counts_per_s));
             assert_eq!(out.fault, None);
-            let m = d.odometry.measure(
-                &mut d.filter.clone(),
-                w,
-                f64::from(counts) * rad_per_count,
-                f64::from(counts_per_s) * rad_per_count,
-                1e-3,
-            );
+            let m = out.measurement;
+            // Less the bias the two-state filter learns meanwhile (≈ 1e-4 rad/s).
+            assert!((m.theta_dot - w).abs() < 1e-3, "{m:?}");
             max_speed = max_speed.max(m.z_dot.abs());
             max_z = max_z.max(m.z.abs());
         }
-        // A count is 19 µm of travel; the filter's angle lags the true pitch a little, which
-        // is what is left.
+        // Read as travel over the floor, the encoder would say 0.0725 m/s and 0.0145 m. What
+        // is left is the counts' rounding (19 µm of travel each) and the filter's angle, which
+        // lags the true pitch a little between its 100 Hz updates.
         assert!(max_speed < 0.01, "{max_speed} m/s");
         assert!(max_z < 0.005, "{max_z} m");
-        // Were the encoder read as travel over the floor, 0.5 rad/s would be 0.0725 m/s.
-        assert!(0.5 * 0.145 > 7.0 * max_speed);
     }
 
     #[test]
@@ -470,10 +479,115 @@ mod tests {
         assert_eq!(drive.bus_or_nominal(Some(100.0)), 25.2);
         assert_eq!(drive.bus_or_nominal(None), 25.2);
         assert_eq!(drive.bus_or_nominal(Some(23.0)), 23.0);
+        // A failed divider reading 1 V would make every duty full.
+        assert_eq!(drive.bus_or_nominal(Some(1.0)), 25.2);
         // In the loop, the duty is the model's for the step's own force.
         let out = d.step(&r);
         assert_eq!(out.fault, None);
         assert_eq!(out.duty, drive.duty_command(out.force, 0.0, 24.0));
+    }
+
+    /// A chair rolling steadily at `v` m/s with the wheel turning relative to it (level, no
+    /// pitch), as the motor encoder sees it, period `k`.
+    fn rolling(k: u32, v: f64) -> Readings {
+        let rad_per_count = 2.0 * core::f64::consts::PI / 48_000.0;
+        let w = v / 0.145;
+        let t = f64::from(k) * 1e-3;
+        readings(
+            k,
+            0.0,
+            0.0,
+            (w * t / rad_per_count).round() as i32,
+            (w / rad_per_count).round() as i32,
+        )
+    }
+
+    #[test]
+    fn fixed_point_reads_speeds_and_distances_beyond_its_integer_range() {
+        // 1.5 m/s for 2 s: 3 m, 330 000 counts (Q16.48 holds ±32 768) at 79 000 counts/s.
+        let c = design_loop_config();
+        let mut d: DesignLoop<Fixed64, _, _> = DesignLoop::new(
+            &c,
+            upright_filter::<Fixed64>().unwrap(),
+            upright_controller::<Fixed64>(),
+            NoSupervisor,
+        )
+        .unwrap();
+        let mut last = None;
+        for k in 0..2000 {
+            let out = d.step(&rolling(k, 1.5));
+            assert_eq!(out.fault, None, "period {k}");
+            last = Some(out.measurement);
+        }
+        let m = last.unwrap();
+        assert!(
+            (m.z_dot.to_f64() - 1.5).abs() < 1e-3,
+            "{}",
+            m.z_dot.to_f64()
+        );
+        assert!(
+            (m.z.to_f64() - 1.5 * 1.999).abs() < 1e-3,
+            "{}",
+            m.z.to_f64()
+        );
+    }
+
+    #[test]
+    fn a_missed_encoder_read_at_speed_is_one_period_s_fault_not_a_lasting_one() {
+        let mut d = design();
+        for k in 0..100 {
+            d.step(&rolling(k, 2.5));
+        }
+        let mut r = rolling(100, 2.5);
+        r.encoder = None;
+        assert_eq!(d.step(&r).fault, Some(Fault::EncoderRead));
+        // Two periods of travel since the last accepted reading: still within the bound.
+        for k in 101..110 {
+            assert_eq!(d.step(&rolling(k, 2.5)).fault, None, "period {k}");
+        }
+        // A real jump is still refused.
+        let mut r = rolling(110, 2.5);
+        if let Some(e) = r.encoder.as_mut() {
+            e.position_counts += 5_000;
+        }
+        assert_eq!(d.step(&r).fault, Some(Fault::EncoderRange));
+    }
+
+    #[test]
+    fn with_a_drive_a_fault_asks_for_zero_force_not_a_shorted_motor() {
+        let drive = DriveModel::<f64>::new(&crate::calibrated::design_drive_params()).unwrap();
+        let mut d = design().with_drive(drive);
+        for k in 0..100 {
+            d.step(&rolling(k, 1.0));
+        }
+        let mut r = rolling(100, 1.0);
+        r.gyro = None;
+        let out = d.step(&r);
+        assert_eq!((out.fault, out.force), (Some(Fault::GyroRead), 0.0));
+        // Duty 0 would short the motors against the wheel turning at 6.9 rad/s: the duty that
+        // matches its back-EMF drives no current, which the drive's own model confirms.
+        let w = 1.0 / 0.145;
+        assert_eq!(out.duty, drive.duty_command(0.0, w, 25.2));
+        let back_emf = 0.075 * 24.0 * w / 25.2;
+        let duty = f64::from(out.duty) / f64::from(crate::DUTY_FULL_SCALE);
+        assert!((duty - back_emf).abs() < 1e-3, "{duty} vs {back_emf}");
+    }
+
+    #[test]
+    fn the_displacement_starts_where_the_filter_did() {
+        // The encoder is read from period 0, the first valid tilt arrives at period 10: z is
+        // measured from there, where θ̂₀ was taken.
+        let mut d = design();
+        for k in 0..10 {
+            let mut r = rolling(k, 0.5);
+            r.tilt = None;
+            assert_eq!(d.step(&r).fault, Some(Fault::NoTiltYet));
+        }
+        let out = d.step(&rolling(10, 0.5));
+        assert_eq!(out.fault, None);
+        assert!(out.measurement.z.abs() < 1e-4, "{}", out.measurement.z);
+        // And a start angle is refused once the loop has run.
+        assert!(!d.start_from(0.1));
     }
 
     #[test]
@@ -491,13 +605,23 @@ mod tests {
             Err(LoopConfigError::Parameter("speed_change_limit_m_s2"))
         );
         let c = design_loop_config();
-        let wrong = DesignLoop::new(
-            &c,
-            upright_filter::<f64>().unwrap(),
+        // A filter built for 1 kHz in a loop that runs it at 100 Hz.
+        let fast = upright_estimation::CompensatedTilt::new(
             0.001,
-            upright_controller(),
-            NoSupervisor,
-        );
+            upright_estimation::BiasNoise {
+                q_rate: 0.01,
+                q_bias: 1e-4,
+                r: 2.0,
+            },
+            0.0,
+            1e-4,
+            1e-4,
+            0.25,
+            9.81,
+            0.01,
+        )
+        .unwrap();
+        let wrong = DesignLoop::new(&c, fast, upright_controller(), NoSupervisor);
         assert!(
             matches!(wrong, Err(LoopConfigError::Parameter(f)) if f.starts_with("filter sample time"))
         );
@@ -531,7 +655,9 @@ mod tests {
                 prop_assert!(out.force.abs() <= 700.0);
                 prop_assert!(out.theta_hat.is_finite());
                 prop_assert!(out.duty.unsigned_abs() <= crate::DUTY_FULL_SCALE.unsigned_abs());
-                if out.fault.is_some() {
+                // Without a drive model a fault commands duty 0; with one, the duty that drives
+                // no current (`with_a_drive_a_fault_asks_for_zero_force_not_a_shorted_motor`).
+                if out.fault.is_some() && !with_drive {
                     prop_assert_eq!(out.duty, 0);
                 }
             }

@@ -2,9 +2,11 @@
 //!
 //! A PWM H-bridge sets the motor's *voltage*, not its torque: at duty `d` the current is
 //! `(d V − ke N ω_rel)/R`, so the same duty gives less force as the wheel speeds up (back-EMF)
-//! and as the battery sags. [`Duty`](crate::Duty), linear in force, ignores both; at a
-//! standstill on a full pack its 600 N full duty is in fact ≈ 2 200 N of stall force (clipped by
-//! the driver's current limit), and at 1 m/s it gives ≈ 45 % less than asked. [`DriveModel`]
+//! and as the battery sags. [`Duty`](crate::Duty), linear in force, ignores both. On the
+//! chair's drive (`calibrated::design_drive_params`, a full 25.2 V pack behind 0.04 Ω) with full
+//! duty taken as 600 N, it gives 382 N for 100 N asked at a standstill and the driver's current
+//! limit (739 N) for anything from 200 N up; rolling at 1 m/s relative to the chair, 16 N for
+//! 300 N asked, and for 100 N asked it brakes with the full 739 N. [`DriveModel`]
 //! inverts the motor instead: the current for the force, clamped to the driver's limit, then the
 //! voltage that drives it against the back-EMF of the wheel's speed relative to the chair, over
 //! the measured bus voltage. It is the same inversion as the plant model's
@@ -35,7 +37,10 @@ pub struct DriveParams {
     pub wheel_radius_m: f64,
     /// Bus voltage assumed while none has been measured, V.
     pub nominal_bus_v: f64,
-    /// Largest plausible bus voltage, V: a reading beyond it (or not above 0) is not used.
+    /// Smallest plausible bus voltage, V: a reading below it is taken for a failed divider or
+    /// converter (it would make every duty full), and the nominal voltage is used instead.
+    pub min_bus_v: f64,
+    /// Largest plausible bus voltage, V: a reading beyond it is not used either.
     pub max_bus_v: f64,
 }
 
@@ -56,7 +61,13 @@ impl DriveParams {
         positive(self.current_limit_a, "drive.current_limit_a")?;
         positive(self.wheel_radius_m, "drive.wheel_radius_m")?;
         positive(self.nominal_bus_v, "drive.nominal_bus_v")?;
+        positive(self.min_bus_v, "drive.min_bus_v")?;
         positive(self.max_bus_v, "drive.max_bus_v")?;
+        if !(self.min_bus_v <= self.nominal_bus_v && self.nominal_bus_v <= self.max_bus_v) {
+            return Err(LoopConfigError::Parameter(
+                "drive.nominal_bus_v (within min_bus_v..=max_bus_v)",
+            ));
+        }
         if !(self.efficiency.is_finite() && self.efficiency > 0.0 && self.efficiency <= 1.0) {
             return Err(LoopConfigError::Parameter("drive.efficiency (0, 1]"));
         }
@@ -79,6 +90,7 @@ pub struct DriveModel<T> {
     motors: T,
     wheel_radius: T,
     nominal_bus: T,
+    min_bus: T,
     max_bus: T,
 }
 
@@ -97,15 +109,17 @@ impl<T: Real> DriveModel<T> {
             motors: c(f64::from(p.motors)),
             wheel_radius: c(p.wheel_radius_m),
             nominal_bus: c(p.nominal_bus_v),
+            min_bus: c(p.min_bus_v),
             max_bus: c(p.max_bus_v),
         })
     }
 
-    /// The bus voltage to divide by: a finite reading in (0, `max_bus_v`], else the nominal.
+    /// The bus voltage to divide by: a finite reading in [`min_bus_v`, `max_bus_v`], else the
+    /// nominal. (A repeated sample is used as it is: the bus changes slowly.)
     #[inline]
     pub fn bus_or_nominal(&self, reading: Option<T>) -> T {
         match reading {
-            Some(v) if v.is_finite() && v > T::ZERO && v <= self.max_bus => v,
+            Some(v) if v.is_finite() && v >= self.min_bus && v <= self.max_bus => v,
             _ => self.nominal_bus,
         }
     }

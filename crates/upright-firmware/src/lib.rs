@@ -15,7 +15,8 @@
 //! motor encoders read relative to the chair through `upright_estimation::ChairOdometry`, the
 //! code the simulator's design uses; [`calibrated`] holds both designs' constants.
 //!
-//! The hardware sits behind small traits ([`RateGyro`], [`TiltAccelerometer`], [`WheelEncoder`])
+//! The hardware sits behind small traits ([`RateGyro`], [`TiltAccelerometer`], [`WheelEncoder`],
+//! [`BusVoltmeter`] for the design's drive model)
 //! and, for the motor, embedded-hal 1.0's `SetDutyCycle` and `OutputPin` ([`PwmMotor`]); a
 //! board support crate implements them and calls [`ControlLoop::tick`] from its 1 kHz timer
 //! interrupt. The binaries that run under QEMU live in the separate `firmware/` workspace.

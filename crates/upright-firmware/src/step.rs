@@ -284,6 +284,8 @@ pub(crate) struct EncoderScreen {
     max_step_counts: i32,
     last_position: Option<i32>,
     origin: i32,
+    /// Readings asked for since the last accepted one (the allowed jump grows with them).
+    since_accepted: u32,
 }
 
 impl EncoderScreen {
@@ -302,12 +304,21 @@ impl EncoderScreen {
             max_step_counts: to_i32(counts_per_s * config.control_dt_s).saturating_add(1),
             last_position: None,
             origin: 0,
+            since_accepted: 0,
+        }
+    }
+
+    /// Makes the last accepted position the new zero (no-op before the first reading).
+    pub(crate) fn rezero(&mut self) {
+        if let Some(p) = self.last_position {
+            self.origin = p;
         }
     }
 
     /// The counts since the first reading and the speed in counts/s, or why not.
     #[inline]
     pub(crate) fn screen(&mut self, reading: Option<EncoderReading>) -> Result<(i32, i32), Fault> {
+        self.since_accepted = self.since_accepted.saturating_add(1);
         let e = reading.ok_or(Fault::EncoderRead)?;
         let last = match self.last_position {
             Some(p) => p,
@@ -317,13 +328,21 @@ impl EncoderScreen {
                 e.position_counts
             }
         };
+        // The wheel kept turning through any readings that were missed or refused: the bound
+        // is on the travel per period since the last accepted one, so one dropout at speed
+        // does not make every later reading look like a jump.
         let jump = e.position_counts.wrapping_sub(last);
-        if jump.unsigned_abs() > self.max_step_counts.unsigned_abs()
+        let allowed = self
+            .max_step_counts
+            .unsigned_abs()
+            .saturating_mul(self.since_accepted.max(1));
+        if jump.unsigned_abs() > allowed
             || e.velocity_counts_per_s.unsigned_abs() > self.max_velocity_counts.unsigned_abs()
         {
             return Err(Fault::EncoderRange);
         }
         self.last_position = Some(e.position_counts);
+        self.since_accepted = 0;
         Ok((
             e.position_counts.wrapping_sub(self.origin),
             e.velocity_counts_per_s,
@@ -356,12 +375,30 @@ pub struct ControlLoop<T, C, S = NoSupervisor> {
     kalman_every: u32,
     max_rate: T,
     max_tilt: T,
-    metres_per_count: T,
+    metres_per_count: f32,
     encoder: EncoderScreen,
     tick: u32,
     last_gyro_sequence: Option<u32>,
     last_tilt_sequence: Option<u32>,
     theta_hat: T,
+}
+
+/// `v` rounded to f32 (`validate` keeps configuration values finite and in range).
+#[inline]
+pub(crate) fn f64_to_f32(v: f64) -> f32 {
+    #[allow(clippy::as_conversions)]
+    let f = v as f32;
+    f
+}
+
+/// `x · scale` in the working precision, formed in f32 before the conversion: Q16.48
+/// (`Fixed64`) saturates at ±32 768, which raw counts exceed after 7 m of travel on a
+/// 4096-count wheel encoder (0.6 m on the design's 48 000-count motor encoders).
+#[inline(always)]
+pub(crate) fn scaled<T: Real>(x: i32, scale: f32) -> T {
+    #[allow(clippy::as_conversions)]
+    let f = x as f32;
+    T::from_f32(f * scale)
 }
 
 #[inline(always)]
@@ -400,7 +437,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             kalman_every: config.kalman_every,
             max_rate: T::from_f64(config.max_rate_rad_s),
             max_tilt: T::from_f64(config.max_tilt_rad),
-            metres_per_count: T::from_f64(config.metres_per_count),
+            metres_per_count: f64_to_f32(config.metres_per_count),
             encoder: EncoderScreen::new(config),
             tick: 0,
             last_gyro_sequence: None,
@@ -480,8 +517,8 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         );
         let encoder = self.encoder.screen(readings.encoder).map(|(z, v)| {
             (
-                i32_to_real::<T>(z) * self.metres_per_count,
-                i32_to_real::<T>(v) * self.metres_per_count,
+                scaled::<T>(z, self.metres_per_count),
+                scaled::<T>(v, self.metres_per_count),
             )
         });
         let mut tilt_fault = None;

@@ -140,11 +140,9 @@ fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
     let first = sensors.accel_angle(&mut rng, initial.theta, 0.0, 0.0, 0.0, 0.0, params.g);
 
     let filter = upright_filter::<T>().unwrap();
-    let filter_dt = filter_dt();
     let mut fw = DesignLoop::new(
         &design_loop_config(),
         filter,
-        filter_dt,
         upright_controller::<T>(),
         NoSupervisor,
     )
@@ -153,7 +151,7 @@ fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
         fw = fw.with_drive(DriveModel::new(&design_drive_params()).unwrap());
     }
     // As the simulator does, and a board that reads the tilt once before releasing the chair.
-    fw.start_from(T::from_f64(first as f32 as f64));
+    assert!(fw.start_from(T::from_f64(first as f32 as f64)));
 
     let enc = model.encoder;
     let window = enc.velocity_window;
@@ -244,11 +242,6 @@ fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
         accelerations = plant.accelerations();
     }
     flight
-}
-
-fn filter_dt() -> f64 {
-    let c = design_loop_config().base;
-    c.control_dt_s * f64::from(c.kalman_every)
 }
 
 fn max_gap(a: &[f64], b: &[f64]) -> f64 {

@@ -632,11 +632,20 @@ mod tests {
         let var = h.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / h.len() as f64;
         let (g0, n0) = (spec.gd_n0_m3, spec.n0_cycles_m);
         let expected = g0 * n0.powf(2.5) * (1.0f64.powf(-1.5) - 4.0f64.powf(-1.5)) / 1.5;
-        assert!((var / expected - 1.0).abs() < 0.3, "{var:e} vs {expected:e}");
+        assert!(
+            (var / expected - 1.0).abs() < 0.3,
+            "{var:e} vs {expected:e}"
+        );
         for (extra, field) in [
             ("roughness_waviness = 0.0", "floor.roughness_waviness"),
-            ("roughness_n_min_cycles_m = -1.0", "floor.roughness_n_min_cycles_m"),
-            ("roughness_n_max_cycles_m = 500.0", "floor.roughness_n_max_cycles_m"),
+            (
+                "roughness_n_min_cycles_m = -1.0",
+                "floor.roughness_n_min_cycles_m",
+            ),
+            (
+                "roughness_n_max_cycles_m = 500.0",
+                "floor.roughness_n_max_cycles_m",
+            ),
             (
                 "roughness_n_min_cycles_m = 5.0\nroughness_n_max_cycles_m = 2.0",
                 "floor.roughness_n_min_cycles_m",

@@ -593,7 +593,10 @@ impl Config {
         if band.0 >= band.1 {
             return Err(invalid(
                 "floor.roughness_n_min_cycles_m",
-                format!("must be below roughness_n_max_cycles_m ({} >= {})", band.0, band.1),
+                format!(
+                    "must be below roughness_n_max_cycles_m ({} >= {})",
+                    band.0, band.1
+                ),
             ));
         }
         let up = &self.upright;

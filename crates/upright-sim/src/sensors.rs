@@ -952,6 +952,9 @@ mod tests {
                 self.0
             }
             fn reset(&mut self, _: f64) {}
+            fn sample_time(&self) -> f64 {
+                0.01
+            }
         }
         let mut filter = At(theta_hat);
         let mut o = upright_estimation::ChairOdometry::new(r, theta_hat0, None);
