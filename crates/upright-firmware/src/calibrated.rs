@@ -61,7 +61,7 @@ pub fn design_loop_config() -> DesignLoopConfig {
             ..loop_config()
         },
         wheel_radius_m: WHEEL_RADIUS_M,
-        speed_change_limit_m_s2: GRAVITY_M_S2,
+        speed_change_limit_m_s2: Some(GRAVITY_M_S2),
     }
 }
 

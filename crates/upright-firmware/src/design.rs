@@ -40,8 +40,9 @@ pub struct DesignLoopConfig {
     pub base: LoopConfig,
     /// Wheel radius, m.
     pub wheel_radius_m: f64,
-    /// Largest change of the trusted wheel speed, m/s² (the simulator's design: 1 g).
-    pub speed_change_limit_m_s2: f64,
+    /// Largest change of the trusted wheel speed, m/s² (the simulator's design: 1 g); `None`
+    /// trusts the encoders as they are (the paper's controllers in the simulator).
+    pub speed_change_limit_m_s2: Option<f64>,
 }
 
 impl DesignLoopConfig {
@@ -56,12 +57,17 @@ impl DesignLoopConfig {
             }
         };
         positive(self.wheel_radius_m, "wheel_radius_m")?;
-        positive(self.speed_change_limit_m_s2, "speed_change_limit_m_s2")
+        match self.speed_change_limit_m_s2 {
+            Some(a) => positive(a, "speed_change_limit_m_s2"),
+            None => Ok(()),
+        }
     }
 }
 
 /// The improved design's loop: any tilt filter `F` (the design's: [`CompensatedTilt`]), any
-/// controller `C` (the design's: [`UprightController`]) and a supervisor (module docs).
+/// controller `C` (the design's: [`UprightController`]) and a supervisor (module docs). With
+/// the paper's filter and controller and no speed limit it is the paper's design on motor
+/// encoders, as the simulator flies it with the chair's sensors.
 ///
 /// [`CompensatedTilt`]: upright_estimation::CompensatedTilt
 /// [`UprightController`]: upright_control::UprightController
@@ -115,7 +121,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             odometry: ChairOdometry::new(
                 T::from_f64(config.wheel_radius_m),
                 T::ZERO,
-                Some(T::from_f64(config.speed_change_limit_m_s2)),
+                config.speed_change_limit_m_s2.map(T::from_f64),
             ),
             controller,
             supervisor,
@@ -599,7 +605,7 @@ mod tests {
             Err(LoopConfigError::Parameter("wheel_radius_m"))
         );
         let mut c = design_loop_config();
-        c.speed_change_limit_m_s2 = 0.0;
+        c.speed_change_limit_m_s2 = Some(0.0);
         assert_eq!(
             c.validate(),
             Err(LoopConfigError::Parameter("speed_change_limit_m_s2"))

@@ -16,7 +16,8 @@ use upright_firmware::calibrated::{
     design_drive_params, design_loop_config, upright_controller, upright_filter,
 };
 use upright_firmware::{
-    DesignLoop, DriveModel, EncoderReading, NoSupervisor, Reading, Readings, DUTY_FULL_SCALE,
+    DesignLoop, DesignLoopConfig, DriveModel, EncoderReading, NoSupervisor, Reading, Readings,
+    DUTY_FULL_SCALE,
 };
 use upright_num::Real;
 use upright_plant::{ChairPlant, Command, FloorPreset, Plant, State};
@@ -57,12 +58,21 @@ fn chair_scenario(c: &Case) -> ChairScenario {
 
 /// The simulator's own run of the design.
 fn simulated(c: &Case) -> Flight {
+    simulated_as(c, Flies::Upright)
+}
+
+/// The simulator's own run of a design.
+fn simulated_as(c: &Case, flies: Flies) -> Flight {
     let config = Config::default();
+    let (controller, estimator) = match flies {
+        Flies::Upright => (ControllerKind::Upright, EstimatorKind::Upright),
+        Flies::PaperType1 => (ControllerKind::Type1, EstimatorKind::KfAdaptive),
+    };
     let scenario = Scenario {
-        controller: ControllerKind::Upright,
+        controller,
         reducer: None,
         plant: PlantKind::Nonlinear,
-        estimator: EstimatorKind::Upright,
+        estimator,
         sensors: SensorKind::Chair,
         theta0_rad: c.theta0_deg.to_radians(),
         duration_s: Some(c.seconds),
@@ -84,6 +94,17 @@ fn simulated(c: &Case) -> Flight {
     }
 }
 
+/// Which design the firmware flies.
+#[derive(Clone, Copy, PartialEq)]
+enum Flies {
+    /// The improved design: its filter and controller, both gyro outputs, the speed limit.
+    Upright,
+    /// The paper's type-1 controller with its Table-4 filter, the amplified gyro output only,
+    /// no speed limit: what the simulator's `type1` with `kf-adaptive` does with the chair's
+    /// sensors.
+    PaperType1,
+}
+
 /// Who turns the loop's force into the motors' duty.
 #[derive(Clone, Copy, PartialEq)]
 enum DutyBy {
@@ -95,8 +116,29 @@ enum DutyBy {
     Firmware,
 }
 
-/// The firmware's loop in precision `T` on the same chair.
+/// The firmware's loop for the improved design in precision `T` on the same chair.
 fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
+    let fw = DesignLoop::new(
+        &design_loop_config(),
+        upright_filter::<T>().unwrap(),
+        upright_controller::<T>(),
+        NoSupervisor,
+    )
+    .unwrap();
+    fly(c, fw, Flies::Upright, duty_by)
+}
+
+/// The rig flying loop `fw` (design `flies`) on the chair of `c`.
+fn fly<T: Real, F, C>(
+    c: &Case,
+    mut fw: DesignLoop<T, F, C>,
+    flies: Flies,
+    duty_by: DutyBy,
+) -> Flight
+where
+    F: upright_estimation::TiltEstimator<T>,
+    C: upright_control::BalanceController<T>,
+{
     let config = Config::default();
     let params = config.wheelchair_params().unwrap();
     let dt = config.simulation.control_dt_s;
@@ -139,14 +181,6 @@ fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
     let _ = sensors.gyro(&mut rng, 0.0, 0.0);
     let first = sensors.accel_angle(&mut rng, initial.theta, 0.0, 0.0, 0.0, 0.0, params.g);
 
-    let filter = upright_filter::<T>().unwrap();
-    let mut fw = DesignLoop::new(
-        &design_loop_config(),
-        filter,
-        upright_controller::<T>(),
-        NoSupervisor,
-    )
-    .unwrap();
     if duty_by == DutyBy::Firmware {
         fw = fw.with_drive(DriveModel::new(&design_drive_params()).unwrap());
     }
@@ -177,7 +211,10 @@ fn flown<T: Real>(c: &Case, duty_by: DutyBy) -> Flight {
             break;
         }
         let (four_x, out) = sensors.gyro_outputs(&mut rng, s.theta_dot, dt);
-        let gyro = dual_range_rate(four_x, out, model.gyro.channel.range);
+        let gyro = match flies {
+            Flies::Upright => dual_range_rate(four_x, out, model.gyro.channel.range),
+            Flies::PaperType1 => four_x,
+        };
         let tilt = fw.filter_due().then(|| {
             sensors.accel_angle(
                 &mut rng,
@@ -279,6 +316,45 @@ fn the_firmware_flies_the_chair_as_the_simulated_design_does() {
     assert!(early < 1e-4, "{early:e} rad apart within 0.1 s");
     let dtheta = max_gap(&sim.theta, &fw.theta).to_degrees();
     let dz = max_gap(&sim.z, &fw.z);
+    assert!(dtheta < 1.0, "pitch differs by up to {dtheta:.3}°");
+    assert!(dz < 0.05, "displacement differs by up to {dz:.4} m");
+}
+
+#[test]
+fn the_paper_s_design_on_motor_encoders_is_the_simulator_s_too() {
+    // The same loop with the paper's filter (Table-4 schedule) and type-1 controller and no
+    // speed limit flies the chair as the simulator's `type1` / `kf-adaptive` with the chair's
+    // sensors does: the empty chair on cement, released at −5°.
+    let case = Case {
+        floor: FloorPreset::Cement,
+        payload_kg: 0.0,
+        pushes: Vec::new(),
+        theta0_deg: -5.0,
+        seconds: 20.0,
+        seed: 2,
+    };
+    let config = DesignLoopConfig {
+        speed_change_limit_m_s2: None,
+        ..design_loop_config()
+    };
+    let fw = DesignLoop::new(
+        &config,
+        upright_firmware::calibrated::kalman::<f64>().unwrap(),
+        upright_firmware::calibrated::type1_design()
+            .type1()
+            .unwrap(),
+        NoSupervisor,
+    )
+    .unwrap();
+    let sim = simulated_as(&case, Flies::PaperType1);
+    let flight = fly(&case, fw, Flies::PaperType1, DutyBy::Simulator);
+    assert_eq!((sim.fell_at, flight.fell_at), (None, None));
+    let early = max_gap(&sim.theta[..100], &flight.theta[..100]);
+    let dtheta = max_gap(&sim.theta, &flight.theta).to_degrees();
+    let dz = max_gap(&sim.z, &flight.z);
+    // Measured: 2.0e-10 rad over the first 100 periods (only the readings' f32 rounding
+    // differs; no compensation amplifies it), 0.21° and 0.035 m over the 20 s.
+    assert!(early < 1e-8, "{early:e} rad apart within 0.1 s");
     assert!(dtheta < 1.0, "pitch differs by up to {dtheta:.3}°");
     assert!(dz < 0.05, "displacement differs by up to {dz:.4} m");
 }
