@@ -31,6 +31,10 @@ use upright_control::{BalanceController, Measurement};
 use upright_estimation::{ChairOdometry, TiltEstimator};
 use upright_num::Real;
 
+/// How long (control periods) a [`DriveModel`] keeps using the last accepted encoder speed
+/// while the encoder fails: 10 ms, one filter period.
+pub const DRIVE_SPEED_HOLD_PERIODS: u32 = 10;
+
 /// [`LoopConfig`] plus what the design's sensing needs. In the base configuration,
 /// `metres_per_count` is the wheel's rolling travel per count of the motor encoder (the wheel
 /// turning relative to the chair) and `max_speed_m_s` bounds that relative speed.
@@ -87,6 +91,8 @@ pub struct DesignLoop<T, F, C, S = NoSupervisor> {
     rad_per_count: f32,
     encoder: EncoderScreen,
     last_wheel_rate: Option<T>,
+    periods_since_encoder: u32,
+    stepped: bool,
     tick: u32,
     periods_since_measure: u32,
     last_gyro_sequence: Option<u32>,
@@ -134,6 +140,8 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             rad_per_count: f64_to_f32(base.metres_per_count / config.wheel_radius_m),
             encoder: EncoderScreen::new(base),
             last_wheel_rate: None,
+            periods_since_encoder: 0,
+            stepped: false,
             tick: 0,
             periods_since_measure: 0,
             last_gyro_sequence: None,
@@ -173,8 +181,9 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     /// first valid reading: for a board that averages the accelerometer at rest before it
     /// releases the chair. Only before the first step (`false`, and nothing changed, after it
     /// or for a non-finite angle).
+    #[must_use]
     pub fn start_from(&mut self, angle_rad: T) -> bool {
-        if self.tick != 0 || !angle_rad.is_finite() {
+        if self.stepped || !angle_rad.is_finite() {
             return false;
         }
         self.filter.reset(angle_rad);
@@ -231,6 +240,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     pub fn step(&mut self, readings: &Readings) -> StepOutput<T> {
         let filter_due = self.filter_due();
         self.tick = self.tick.wrapping_add(1);
+        self.stepped = true;
         self.periods_since_measure = self.periods_since_measure.saturating_add(1);
 
         let gyro = screen(
@@ -284,12 +294,15 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         match encoder {
             Ok((_, counts_per_s)) => {
                 self.last_wheel_rate = Some(scaled::<T>(counts_per_s, self.rad_per_count));
+                self.periods_since_encoder = 0;
             }
-            // The compensated filter must not keep applying an acceleration it can no longer
-            // follow.
-            Err(_) => self.filter.motion_lost(),
+            Err(_) => {
+                self.periods_since_encoder = self.periods_since_encoder.saturating_add(1);
+            }
         }
+        let mut measured = false;
         if let (None, Ok(rate), Ok((counts, counts_per_s))) = (fault, gyro, encoder) {
+            measured = true;
             let span = self.dt * i32_to_real::<T>(self.periods_since_measure_i32());
             self.periods_since_measure = 0;
             let m = self.odometry.measure(
@@ -308,6 +321,12 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             out = self.controller.step(&measurement);
             fault = out.fault.map(Fault::Controller);
         }
+        if !measured {
+            // Without this period's speed and rate the compensated filter must not keep
+            // applying an acceleration it can no longer follow (up to 1 g, a 45° correction),
+            // least of all when a rejected gyro leaves it leaning on the accelerometer.
+            self.filter.motion_lost();
+        }
         let force = if fault.is_some() { T::ZERO } else { out.force };
 
         // SAFETY SUPERVISOR: as in `ControlLoop::step`.
@@ -320,15 +339,18 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         });
         let force = apply_verdict(force, verdict);
         // With a drive model even 0 N needs a duty: duty 0 shorts the motors, which brake the
-        // turning wheel (at 0.6 m/s relative, with the driver's full 35 A). So the back-EMF of
-        // the last known wheel speed is matched whenever the force is 0 N for a fault; before
-        // any encoder reading, 0.
+        // turning wheel (at 0.6 m/s relative, with the driver's full 35 A). So for up to
+        // DRIVE_SPEED_HOLD_PERIODS after the last accepted encoder reading the duty is the
+        // model's for the step's force at that reading's speed (0 N on a fault: the duty that
+        // matches the back-EMF). Beyond that the speed is unknown, and a duty matched to a
+        // stale one could drive the full current into a wheel that has since slowed; the
+        // command is then duty 0, which `MotorDrive::set` must make a safe coast or brake.
         let duty = match (&self.drive, self.last_wheel_rate) {
-            (Some(d), Some(w)) => {
+            (Some(d), Some(w)) if self.periods_since_encoder <= DRIVE_SPEED_HOLD_PERIODS => {
                 let bus = readings.bus_voltage.map(|r| T::from_f32(r.value));
                 d.duty_command(force, w, d.bus_or_nominal(bus))
             }
-            (Some(_), None) => 0,
+            (Some(_), _) => 0,
             (None, _) => self.duty.of(force),
         };
         StepOutput {
@@ -510,7 +532,7 @@ mod tests {
 
     #[test]
     fn fixed_point_reads_speeds_and_distances_beyond_its_integer_range() {
-        // 1.5 m/s for 2 s: 3 m, 330 000 counts (Q16.48 holds ±32 768) at 79 000 counts/s.
+        // 1.5 m/s for 2 s: 3 m, 158 000 counts (Q16.48 holds ±32 768) at 79 000 counts/s.
         let c = design_loop_config();
         let mut d: DesignLoop<Fixed64, _, _> = DesignLoop::new(
             &c,
@@ -540,23 +562,76 @@ mod tests {
 
     #[test]
     fn a_missed_encoder_read_at_speed_is_one_period_s_fault_not_a_lasting_one() {
+        // 4 m/s: 211 counts per period, so two periods' travel (421) is beyond one period's
+        // bound (265 counts at the 5 m/s limit), which a fixed bound refused for good.
         let mut d = design();
         for k in 0..100 {
-            d.step(&rolling(k, 2.5));
+            assert_eq!(d.step(&rolling(k, 4.0)).fault, None, "period {k}");
         }
-        let mut r = rolling(100, 2.5);
+        let mut r = rolling(100, 4.0);
         r.encoder = None;
         assert_eq!(d.step(&r).fault, Some(Fault::EncoderRead));
-        // Two periods of travel since the last accepted reading: still within the bound.
         for k in 101..110 {
-            assert_eq!(d.step(&rolling(k, 2.5)).fault, None, "period {k}");
+            assert_eq!(d.step(&rolling(k, 4.0)).fault, None, "period {k}");
         }
         // A real jump is still refused.
-        let mut r = rolling(110, 2.5);
+        let mut r = rolling(110, 4.0);
         if let Some(e) = r.encoder.as_mut() {
             e.position_counts += 5_000;
         }
         assert_eq!(d.step(&r).fault, Some(Fault::EncoderRange));
+    }
+
+    #[test]
+    fn an_outage_longer_than_the_gap_limit_at_speed_is_a_lasting_fault() {
+        // A counter that comes back after 0.3 s at 2.5 m/s has moved 40 000 counts; the bound
+        // stops growing after MAX_ENCODER_GAP_PERIODS (100 periods of the 5 m/s limit: 26 500
+        // counts), so the reading is not quietly taken up.
+        let mut d = design();
+        for k in 0..100 {
+            d.step(&rolling(k, 2.5));
+        }
+        for k in 100..400 {
+            let mut r = rolling(k, 2.5);
+            r.encoder = None;
+            d.step(&r);
+        }
+        for k in 400..410 {
+            assert_eq!(d.step(&rolling(k, 2.5)).fault, Some(Fault::EncoderRange));
+        }
+    }
+
+    #[test]
+    fn the_loop_stops_the_compensation_when_it_cannot_measure() {
+        // Accelerating at 2 m/s²; then the encoder fails, or the gyro does.
+        for drop_gyro in [false, true] {
+            let mut d = design();
+            let rad_per_count = 2.0 * core::f64::consts::PI / 48_000.0;
+            for k in 0..300u32 {
+                let t = f64::from(k) * 1e-3;
+                let (x, v) = (t * t, 2.0 * t);
+                d.step(&readings(
+                    k,
+                    0.0,
+                    0.0,
+                    (x / 0.145 / rad_per_count).round() as i32,
+                    (v / 0.145 / rad_per_count).round() as i32,
+                ));
+            }
+            assert!(
+                d.filter().acceleration() > 1.5,
+                "{}",
+                d.filter().acceleration()
+            );
+            let mut r = rolling(300, 0.6);
+            if drop_gyro {
+                r.gyro = None;
+            } else {
+                r.encoder = None;
+            }
+            d.step(&r);
+            assert_eq!(d.filter().acceleration(), 0.0, "gyro dropped: {drop_gyro}");
+        }
     }
 
     #[test]
@@ -577,6 +652,20 @@ mod tests {
         let back_emf = 0.075 * 24.0 * w / 25.2;
         let duty = f64::from(out.duty) / f64::from(crate::DUTY_FULL_SCALE);
         assert!((duty - back_emf).abs() < 1e-3, "{duty} vs {back_emf}");
+        // The encoder failing: its last speed is used for DRIVE_SPEED_HOLD_PERIODS, then the
+        // speed is unknown and the command is duty 0 (the motor driver's safe state).
+        for k in 0..=DRIVE_SPEED_HOLD_PERIODS {
+            let mut r = rolling(101 + k, 1.0);
+            r.encoder = None;
+            let out = d.step(&r);
+            assert_eq!(out.fault, Some(Fault::EncoderRead));
+            let expected = if k < DRIVE_SPEED_HOLD_PERIODS {
+                drive.duty_command(0.0, w, 25.2)
+            } else {
+                0
+            };
+            assert_eq!(out.duty, expected, "period {k} of the outage");
+        }
     }
 
     #[test]

@@ -56,7 +56,7 @@ pub mod flash;
 mod hal;
 mod step;
 
-pub use design::{DesignLoop, DesignLoopConfig};
+pub use design::{DesignLoop, DesignLoopConfig, DRIVE_SPEED_HOLD_PERIODS};
 pub use drive::{DriveModel, DriveParams};
 pub use hal::{
     BusVoltmeter, EncoderReading, MotorDrive, NoBusVoltmeter, NoMotor, PwmMotor, RateGyro, Reading,
@@ -64,5 +64,5 @@ pub use hal::{
 };
 pub use step::{
     ControlLoop, Duty, Fault, LoopConfig, LoopConfigError, NoSupervisor, Readings, StepOutput,
-    Supervisor, SupervisorInput, Verdict, DUTY_FULL_SCALE,
+    Supervisor, SupervisorInput, Verdict, DUTY_FULL_SCALE, MAX_ENCODER_GAP_PERIODS,
 };

@@ -116,7 +116,9 @@ pub enum Fault {
     NoTiltYet,
     /// The encoder could not be read.
     EncoderRead,
-    /// The encoder speed or its position jump since the last period exceeds `max_speed_m_s`.
+    /// The encoder speed exceeds `max_speed_m_s`, or its position moved further since the last
+    /// accepted reading than that speed allows over the periods in between (at most
+    /// [`MAX_ENCODER_GAP_PERIODS`]; after a longer outage at speed the fault lasts).
     EncoderRange,
     /// The controller refused a measurement as non-finite.
     Controller(Signal),
@@ -276,6 +278,12 @@ pub(crate) fn screen<T: Real>(
     }
 }
 
+/// The longest outage (periods since the last accepted encoder reading) over which the jump
+/// bound keeps growing: 0.1 s at 1 kHz. A counter that reset or returns garbage is then refused
+/// for good instead of accepted once enough time has passed; an outage that long at speed is
+/// a failure for the supervisor to judge, not a reading to resume from.
+pub const MAX_ENCODER_GAP_PERIODS: u32 = 100;
+
 /// The encoder's screening: its zero (the first reading), the last position, and the bounds
 /// on the speed and on one period's jump, in counts.
 #[derive(Clone, Copy, Debug)]
@@ -315,7 +323,8 @@ impl EncoderScreen {
         }
     }
 
-    /// The counts since the first reading and the speed in counts/s, or why not.
+    /// The counts since the zero (the first reading, or a re-zero) and the speed in counts/s,
+    /// or why not.
     #[inline]
     pub(crate) fn screen(&mut self, reading: Option<EncoderReading>) -> Result<(i32, i32), Fault> {
         self.since_accepted = self.since_accepted.saturating_add(1);
@@ -335,7 +344,7 @@ impl EncoderScreen {
         let allowed = self
             .max_step_counts
             .unsigned_abs()
-            .saturating_mul(self.since_accepted.max(1));
+            .saturating_mul(self.since_accepted.clamp(1, MAX_ENCODER_GAP_PERIODS));
         if jump.unsigned_abs() > allowed
             || e.velocity_counts_per_s.unsigned_abs() > self.max_velocity_counts.unsigned_abs()
         {
@@ -383,7 +392,8 @@ pub struct ControlLoop<T, C, S = NoSupervisor> {
     theta_hat: T,
 }
 
-/// `v` rounded to f32 (`validate` keeps configuration values finite and in range).
+/// `v` rounded to f32 (finite for any validated configuration's values, whose magnitudes are
+/// far inside f32's range).
 #[inline]
 pub(crate) fn f64_to_f32(v: f64) -> f32 {
     #[allow(clippy::as_conversions)]
@@ -496,8 +506,8 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
     /// One control period. Never panics, never allocates; every input is allowed.
     ///
     /// 1. **Validation**: the gyro must be read, fresh (its sample counter advanced) and within
-    ///    `max_rate_rad_s`; the encoder read and within `max_speed_m_s` (speed and position
-    ///    jump). When the filter is due, the tilt must be read, fresh and within
+    ///    `max_rate_rad_s`; the encoder read and within `max_speed_m_s` (speed, and position
+    ///    jump since the last accepted reading, see [`Fault::EncoderRange`]). When the filter is due, the tilt must be read, fresh and within
     ///    `max_tilt_rad`. A bad gyro or encoder makes this period's command 0 N; a bad tilt
     ///    makes the filter predict from the gyro only.
     /// 2. **Kalman filter** every `kalman_every` periods (started from the first valid tilt).
@@ -592,5 +602,51 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             tilt_fault,
             kalman,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibrated::{cast_design, kalman, loop_config, type1_design};
+    use upright_num::Fixed64;
+
+    #[test]
+    fn the_paper_loop_in_fixed_point_measures_past_its_integer_range() {
+        // Rolling at 1 m/s for 10 s on the 4096-count wheel encoder: 10 m, 45 000 counts,
+        // past Q16.48's ±32 768 (7.3 m when the raw count was converted first).
+        let controller = cast_design::<Fixed64>(&type1_design()).type1().unwrap();
+        let mut l = ControlLoop::new(
+            &loop_config(),
+            kalman::<Fixed64>().unwrap(),
+            controller,
+            NoSupervisor,
+        )
+        .unwrap();
+        let mpc = loop_config().metres_per_count;
+        let mut last = Measurement::default();
+        for k in 0..10_000u32 {
+            let t = f64::from(k) * 1e-3;
+            let r = Readings {
+                gyro: Some(Reading {
+                    value: 0.0,
+                    sequence: k,
+                }),
+                tilt: Some(Reading {
+                    value: 0.0,
+                    sequence: k,
+                }),
+                encoder: Some(EncoderReading {
+                    position_counts: (t / mpc).round() as i32,
+                    velocity_counts_per_s: (1.0 / mpc).round() as i32,
+                }),
+                bus_voltage: None,
+            };
+            let out = l.step(&r);
+            assert_eq!(out.fault, None, "period {k}");
+            last = out.measurement;
+        }
+        assert!((last.z.to_f64() - 9.999).abs() < 1e-3, "{}", last.z.to_f64());
+        assert!((last.z_dot.to_f64() - 1.0).abs() < 1e-3);
     }
 }

@@ -349,6 +349,7 @@ fn the_paper_s_design_on_motor_encoders_is_the_simulator_s_too() {
     let sim = simulated_as(&case, Flies::PaperType1);
     let flight = fly(&case, fw, Flies::PaperType1, DutyBy::Simulator);
     assert_eq!((sim.fell_at, flight.fell_at), (None, None));
+    assert_eq!((sim.faults, flight.faults), (0, 0));
     let early = max_gap(&sim.theta[..100], &flight.theta[..100]);
     let dtheta = max_gap(&sim.theta, &flight.theta).to_degrees();
     let dz = max_gap(&sim.z, &flight.z);
