@@ -236,7 +236,10 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     /// and its faults are [`ControlLoop::step`](crate::ControlLoop::step)'s; a period with a
     /// bad gyro or encoder commands 0 N and leaves the odometry alone (its next speed step
     /// spans the missed periods, and the encoder's jump bound grows with them); a bad encoder
-    /// also tells the filter the motion is lost ([`TiltEstimator::motion_lost`]).
+    /// also tells the filter the motion is lost ([`TiltEstimator::motion_lost`]). The
+    /// displacement is zeroed where the filter starts; if the encoder failed on that period,
+    /// the zero is its last accepted position (or, before any, its first later one), off by the
+    /// travel in between, during which the command is 0 N anyway.
     pub fn step(&mut self, readings: &Readings) -> StepOutput<T> {
         let filter_due = self.filter_due();
         self.tick = self.tick.wrapping_add(1);
