@@ -10,9 +10,9 @@
 //! the stack high-water mark on stderr and exits through semihosting.
 //!
 //! Wire format, little-endian: host → firmware [`INPUT_LEN`] bytes `flags: u32` (bit 0 gyro read
-//! failed, bit 1 tilt read failed, bit 2 encoder read failed, bit 3 tilt not read this tick),
-//! `gyro_sequence: u32`, `gyro_rad_s: f32`, `tilt_sequence: u32`, `tilt_rad: f32`,
-//! `position_counts: i32`, `velocity_counts_per_s: i32`; firmware → host [`OUTPUT_LEN`] bytes
+//! failed, bit 1 tilt read failed, bit 2 encoder read failed, bit 3 tilt not read this tick,
+//! bit 4 no bus voltage), `gyro_sequence: u32`, `gyro_rad_s: f32`, `tilt_sequence: u32`,
+//! `tilt_rad: f32`, `position_counts: i32`, `velocity_counts_per_s: i32`, `bus_voltage_v: f32`; firmware → host [`OUTPUT_LEN`] bytes
 //! `force_n: f32`, `theta_hat_rad: f32`, `u_theta_n: f32`, `duty: i16`, `fault: u8`
 //! (`Fault::code`), `kalman: u8` (0 = did not run, 1 ok, 2 accel rejected, 3 gyro rejected,
 //! 4 both).
@@ -50,7 +50,7 @@ pub use upright_firmware::flash::float as tables;
 pub type R = upright_num::Fixed64;
 
 /// Bytes per sensor record.
-pub const INPUT_LEN: usize = 28;
+pub const INPUT_LEN: usize = 32;
 /// Bytes per command record.
 pub const OUTPUT_LEN: usize = 16;
 
@@ -210,8 +210,10 @@ pub fn decode(b: &[u8; INPUT_LEN]) -> Readings {
         gyro: (flags & 1 == 0).then_some(gyro),
         tilt: (flags & 0b1010 == 0).then_some(tilt),
         encoder: (flags & 4 == 0).then_some(encoder),
-        // The PIL host is an ideal force source: the linear duty, no bus voltage.
-        bus_voltage: None,
+        bus_voltage: (flags & 0b1_0000 == 0).then_some(Reading {
+            sequence: u32::from_le_bytes(word(b, 4)),
+            value: f32::from_le_bytes(word(b, 28)),
+        }),
     }
 }
 
@@ -285,9 +287,11 @@ pub fn paper_loop<C: BalanceController<R>>(controller: Option<C>) -> Option<Pape
     .ok()
 }
 
-/// The improved design's loop, its constants from `upright_firmware::calibrated`.
+/// The improved design's loop with its drive model, its constants from
+/// `upright_firmware::calibrated`.
 pub fn upright_loop() -> Option<UprightLoop> {
     let config = calibrated::design_loop_config();
+    let drive = upright_firmware::DriveModel::new(&calibrated::design_drive_params()).ok()?;
     DesignLoop::new(
         &config,
         calibrated::upright_filter::<R>().ok()?,
@@ -295,6 +299,7 @@ pub fn upright_loop() -> Option<UprightLoop> {
         NoSupervisor,
     )
     .ok()
+    .map(|l| l.with_drive(drive))
 }
 
 /// The step as the binary instantiates it (an out-of-line `upright_control_step`).

@@ -8,14 +8,17 @@ use upright_control::{BalanceController, ControlOutput, Measurement};
 use upright_estimation::CompensatedTilt;
 use upright_firmware::calibrated::{self, loop_config};
 use upright_firmware::{
-    ControlLoop, DesignLoop, Duty, EncoderReading, NoSupervisor, Reading, Readings, StepOutput,
+    ControlLoop, DesignLoop, DriveModel, Duty, EncoderReading, NoSupervisor, Reading, Readings,
+    StepOutput, DUTY_FULL_SCALE,
 };
 use upright_fuzzy::TypeReducer;
-use upright_plant::{NonlinearPlant, Plant, State, WheelchairParams};
+use upright_plant::WheelchairParams;
+use upright_plant::{ChairPlant, Command as Drive, FloorPreset, NonlinearPlant, Plant, State};
+use upright_sim::chair::{self as chair_io, ChairInputs};
 use upright_sim::sensors::ImuModel;
 
 /// Bytes per sensor record (host → firmware).
-pub const INPUT_LEN: usize = 28;
+pub const INPUT_LEN: usize = 32;
 /// Bytes per command record (firmware → host).
 pub const OUTPUT_LEN: usize = 16;
 
@@ -29,12 +32,14 @@ pub struct Record {
     pub tilt_rad: f32,
     pub position_counts: i32,
     pub velocity_counts_per_s: i32,
+    /// Motor bus voltage, V (flag bit 4 set: not read).
+    pub bus_voltage_v: f32,
 }
 
 impl Record {
     pub fn encode(&self) -> [u8; INPUT_LEN] {
         let mut b = [0u8; INPUT_LEN];
-        let words: [[u8; 4]; 7] = [
+        let words: [[u8; 4]; 8] = [
             self.flags.to_le_bytes(),
             self.gyro_sequence.to_le_bytes(),
             self.gyro_rad_s.to_le_bytes(),
@@ -42,6 +47,7 @@ impl Record {
             self.tilt_rad.to_le_bytes(),
             self.position_counts.to_le_bytes(),
             self.velocity_counts_per_s.to_le_bytes(),
+            self.bus_voltage_v.to_le_bytes(),
         ];
         for (chunk, w) in b.chunks_exact_mut(4).zip(words) {
             chunk.copy_from_slice(&w);
@@ -64,7 +70,10 @@ impl Record {
                 position_counts: self.position_counts,
                 velocity_counts_per_s: self.velocity_counts_per_s,
             }),
-            bus_voltage: None,
+            bus_voltage: (self.flags & 0b1_0000 == 0).then_some(Reading {
+                value: self.bus_voltage_v,
+                sequence: self.gyro_sequence,
+            }),
         }
     }
 }
@@ -196,13 +205,15 @@ pub fn host_loop(v: Variant) -> Result<HostLoop, String> {
         Variant::Upright => {
             let config = calibrated::design_loop_config();
             let filter = calibrated::upright_filter::<f64>().map_err(|e| e.to_string())?;
+            let drive =
+                DriveModel::new(&calibrated::design_drive_params()).map_err(|e| e.to_string())?;
             return DesignLoop::new(
                 &config,
                 filter,
                 calibrated::upright_controller::<f64>(),
                 NoSupervisor,
             )
-            .map(|l| HostLoop::Design(Box::new(l)))
+            .map(|l| HostLoop::Design(Box::new(l.with_drive(drive))))
             .map_err(|e| e.to_string());
         }
         Variant::Type1 => HostController::Type1(Box::new(
@@ -229,9 +240,25 @@ pub fn host_loop(v: Variant) -> Result<HostLoop, String> {
         .map_err(|e| e.to_string())
 }
 
+/// The plant the PIL flies: the paper's ideal force source, or the chair as built (its
+/// drivetrain driven by the firmware's duty, on flat cement).
+pub enum PilPlant {
+    Ideal(NonlinearPlant<f64>),
+    Built(Box<ChairPlant<f64>>),
+}
+
+impl PilPlant {
+    pub fn state(&self) -> State<f64> {
+        match self {
+            PilPlant::Ideal(p) => p.state(),
+            PilPlant::Built(p) => p.state(),
+        }
+    }
+}
+
 /// The simulated chair with the noisy sensor models of the default configuration.
 pub struct Chair {
-    pub plant: NonlinearPlant<f64>,
+    pub plant: PilPlant,
     imu: ImuModel,
     rng: ChaCha8Rng,
     accelerations: (f64, f64),
@@ -248,8 +275,23 @@ impl Chair {
     pub fn new(v: Variant, theta0_rad: f64, seed: u64) -> Result<Self, String> {
         let params = WheelchairParams::paper();
         let g = params.g;
-        let plant = NonlinearPlant::new(params, State::new(theta0_rad, 0.0, 0.0, 0.0))
+        let initial = State::new(theta0_rad, 0.0, 0.0, 0.0);
+        let plant = if v.motor_encoder() {
+            // The improved design flies the chair as built: its own duty through the motors'
+            // back-EMF and the battery, on flat cement (no user).
+            let config = upright_sim::Config::default();
+            let built = chair_io::build_chair(
+                params,
+                &chair_io::payload_from(0.0, &config.user),
+                Some(chair_io::drivetrain_from(&config.drivetrain)),
+                chair_io::floor_from(FloorPreset::Cement, &config.floor),
+                initial,
+            )
             .map_err(|e| e.to_string())?;
+            PilPlant::Built(Box::new(built))
+        } else {
+            PilPlant::Ideal(NonlinearPlant::new(params, initial).map_err(|e| e.to_string())?)
+        };
         Ok(Chair {
             plant,
             imu: upright_sim::Config::default().noisy_imu(),
@@ -285,30 +327,62 @@ impl Chair {
         let counts = |m: f64| (m / self.metres_per_count).round() as i32;
         // A motor encoder turns with the chair: it reads the wheel's rotation relative to it,
         // here as the travel r (φ − θ) that rotation would roll.
-        let radius = self.plant.params().l1;
-        let (travel, speed) = if self.motor_encoder {
-            (s.z - radius * s.theta, s.z_dot - radius * s.theta_dot)
-        } else {
-            (s.z, s.z_dot)
+        let radius = WheelchairParams::<f64>::paper().l1;
+        let (travel, speed, bus) = match &self.plant {
+            // The motor encoder turns with the chair: the wheel's rotation relative to it, as
+            // the travel it would roll (the wheel's own angle, so a slip shows as it would).
+            PilPlant::Built(p) => {
+                let c = p.chair_state();
+                let bus = p.output().drive.bus_voltage;
+                let bus = if bus > 0.0 {
+                    bus
+                } else {
+                    p.drivetrain().map_or(0.0, |d| d.battery.ocv(1.0))
+                };
+                (
+                    radius * (c.wheel_angle - s.theta),
+                    radius * (c.wheel_rate - s.theta_dot),
+                    Some(bus),
+                )
+            }
+            PilPlant::Ideal(_) if self.motor_encoder => {
+                (s.z - radius * s.theta, s.z_dot - radius * s.theta_dot, None)
+            }
+            PilPlant::Ideal(_) => (s.z, s.z_dot, None),
         };
         let r = Record {
-            flags: if due { 0 } else { 0b1000 },
+            flags: if due { 0 } else { 0b1000 } | if bus.is_some() { 0 } else { 0b1_0000 },
             gyro_sequence: self.k,
             gyro_rad_s: gyro as f32,
             tilt_sequence: self.k / cfg.kalman_every,
             tilt_rad: self.last_tilt,
             position_counts: counts(travel),
             velocity_counts_per_s: counts(speed),
+            bus_voltage_v: bus.unwrap_or(0.0) as f32,
         };
         self.k += 1;
         r
     }
 
-    /// Applies a duty for one period.
+    /// Applies a duty for one period: as a force through the linear `duty` on the ideal
+    /// plant, as the motors' duty on the chair as built.
     pub fn actuate(&mut self, duty: &Duty<f64>, d: i16) {
         let dt = loop_config().control_dt_s;
-        self.plant.step(duty.force(d), dt);
-        self.accelerations = self.plant.accelerations();
+        match &mut self.plant {
+            PilPlant::Ideal(p) => {
+                p.step(duty.force(d), dt);
+                self.accelerations = p.accelerations();
+            }
+            PilPlant::Built(p) => {
+                let quiet = ChairInputs::none().at(0.0, dt, p.state().z);
+                p.step_with(
+                    Drive::Duty(f64::from(d) / f64::from(DUTY_FULL_SCALE)),
+                    &quiet,
+                    dt,
+                );
+                self.accelerations = p.accelerations();
+            }
+        }
     }
 }
 
@@ -437,14 +511,25 @@ mod tests {
             tilt_rad: 0.125,
             position_counts: -42,
             velocity_counts_per_s: 1234,
+            bus_voltage_v: 24.5,
         };
         let b = r.encode();
+        assert_eq!(&b[28..32], &24.5f32.to_le_bytes());
         assert_eq!(&b[8..12], &(-0.25f32).to_le_bytes());
         assert_eq!(&b[20..24], &(-42i32).to_le_bytes());
         let rd = r.readings();
         assert!(rd.tilt.is_none(), "flag bit 3: tilt not read");
         assert_eq!(rd.gyro.unwrap().value, -0.25);
         assert_eq!(rd.encoder.unwrap().velocity_counts_per_s, 1234);
+        assert_eq!(rd.bus_voltage.unwrap().value, 24.5);
+        let no_bus = Record {
+            flags: 0b1_0000,
+            ..r
+        };
+        assert!(
+            no_bus.readings().bus_voltage.is_none(),
+            "flag bit 4: bus not read"
+        );
         let mut out = [0u8; OUTPUT_LEN];
         out[0..4].copy_from_slice(&12.5f32.to_le_bytes());
         out[12..14].copy_from_slice(&(-300i16).to_le_bytes());
@@ -482,7 +567,7 @@ mod tests {
         // roll, so the recorded counts differ from the travel over the floor.
         let mut chair = Chair::new(Variant::Upright, -5f64.to_radians(), 1).unwrap();
         let first = chair.sense();
-        let r = chair.plant.params().l1;
+        let r = WheelchairParams::<f64>::paper().l1;
         let mpc = calibrated::design_loop_config().base.metres_per_count;
         let expected = (r * 5f64.to_radians() / mpc).round() as i32;
         assert_eq!(first.position_counts, expected);

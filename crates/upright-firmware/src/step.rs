@@ -646,7 +646,11 @@ mod tests {
             assert_eq!(out.fault, None, "period {k}");
             last = out.measurement;
         }
-        assert!((last.z.to_f64() - 9.999).abs() < 1e-3, "{}", last.z.to_f64());
+        assert!(
+            (last.z.to_f64() - 9.999).abs() < 1e-3,
+            "{}",
+            last.z.to_f64()
+        );
         assert!((last.z_dot.to_f64() - 1.0).abs() < 1e-3);
     }
 }
