@@ -43,6 +43,16 @@ struct Case {
     theta0_deg: f64,
     seconds: f64,
     seed: u64,
+    /// Sensor dropouts: (start s, length s, which) — the board's read fails meanwhile.
+    dropouts: Vec<(f64, f64, Sensor)>,
+}
+
+/// A sensor the rig can drop.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Sensor {
+    Gyro,
+    Encoder,
+    Accelerometer,
 }
 
 fn chair_scenario(c: &Case) -> ChairScenario {
@@ -244,7 +254,12 @@ where
             drivetrain.battery.ocv(config.drivetrain.initial_soc)
         };
         let sequence = k as u32;
-        let readings = Readings {
+        let dropped = |which: Sensor| {
+            c.dropouts
+                .iter()
+                .any(|&(start, len, w)| w == which && t >= start && t < start + len)
+        };
+        let mut readings = Readings {
             gyro: Some(Reading {
                 value: gyro as f32,
                 sequence,
@@ -262,6 +277,15 @@ where
                 sequence,
             }),
         };
+        if dropped(Sensor::Gyro) {
+            readings.gyro = None;
+        }
+        if dropped(Sensor::Encoder) {
+            readings.encoder = None;
+        }
+        if dropped(Sensor::Accelerometer) {
+            readings.tilt = None;
+        }
         let out = fw.step(&readings);
         if out.fault.is_some() {
             flight.faults += 1;
@@ -298,6 +322,7 @@ fn the_firmware_flies_the_chair_as_the_simulated_design_does() {
         theta0_deg: 5.0,
         seconds: 20.0,
         seed: 3,
+        dropouts: Vec::new(),
     };
     let sim = simulated(&case);
     let fw = flown::<f64>(&case, DutyBy::Simulator);
@@ -332,6 +357,7 @@ fn the_paper_s_design_on_motor_encoders_is_the_simulator_s_too() {
         theta0_deg: -5.0,
         seconds: 20.0,
         seed: 2,
+        dropouts: Vec::new(),
     };
     let config = DesignLoopConfig {
         speed_change_limit_m_s2: None,
@@ -426,6 +452,7 @@ fn the_f32_firmware_balances_every_iso_payload_on_every_floor_and_takes_the_push
                 theta0_deg: -5.0,
                 seconds: 15.0,
                 seed: 10 + (5 * i + j) as u64,
+                dropouts: Vec::new(),
             };
             let fw = flown::<f32>(&case, DutyBy::Firmware);
             let name = format!("{} at {payload_kg} kg", floor.name());
@@ -457,8 +484,47 @@ fn the_firmware_recovers_a_30_degree_start_on_tile_with_no_user() {
             theta0_deg,
             seconds: 10.0,
             seed: 1,
+            dropouts: Vec::new(),
         };
         let fw = flown::<f32>(&case, DutyBy::Firmware);
         assert_eq!(fw.fell_at, None, "from {theta0_deg}°");
+    }
+}
+
+#[test]
+fn the_f32_firmware_rides_out_sensor_dropouts_in_a_push() {
+    // A 100 kg user on tile pushed with 40 N·s, and one sensor's reads failing for a while
+    // as the chair catches itself (0.1 s after the push): the gyro or the encoder for 20 ms
+    // (the command is 0 N meanwhile), the accelerometer for 2 s (the filter predicts from the
+    // gyro).
+    for (which, length) in [
+        (Sensor::Gyro, 0.02),
+        (Sensor::Encoder, 0.02),
+        (Sensor::Accelerometer, 2.0),
+    ] {
+        let case = Case {
+            floor: FloorPreset::Tile,
+            payload_kg: 100.0,
+            pushes: vec![Push::at_seat(3.0, 40.0)],
+            theta0_deg: 0.0,
+            seconds: 12.0,
+            seed: 5,
+            dropouts: vec![(3.1, length, which)],
+        };
+        let fw = flown::<f32>(&case, DutyBy::Firmware);
+        let name = format!("{which:?} out for {length} s");
+        assert_eq!(fw.fell_at, None, "{name}");
+        let expected_faults = if which == Sensor::Accelerometer {
+            0
+        } else {
+            20
+        };
+        assert_eq!(fw.faults, expected_faults, "{name}");
+        let last = fw.theta.len() - 1;
+        let worst = fw.theta[last - 1000..]
+            .iter()
+            .fold(0.0f64, |m, t| m.max(t.abs()))
+            .to_degrees();
+        assert!(worst < 2.0, "{name}: {worst:.2}° in the last second");
     }
 }
