@@ -28,7 +28,7 @@
 //! | floor   | μ_peak | rolling resistance | roughness G_d(n0) (m³) |
 //! |---------|--------|--------------------|------------------------|
 //! | ideal   | ∞      | 0                  | none                   |
-//! | carpet  | 0.85   | 0.0218             | 16e-6                  |
+//! | carpet  | 0.85   | 0.0116             | 32e-6                  |
 //! | cement  | 0.80   | 0.0097             | 8e-6                   |
 //! | tile    | 0.55   | 0.0100             | 2e-6                   |
 //!
@@ -57,11 +57,15 @@
 //!   0.0116 (low pile) to 0.0157 (high pile); Hoffman et al. 2003 ("carpet increased CR values by
 //!   an average of 0.0118 over the values determined on linoleum") give 0.0218, but measured
 //!   whole manual chairs, whose small casters dominate on carpet — and a balancing chair has its
-//!   casters in the air. 0.0218 is the upper end of 0.0116–0.0218; `upright_sim::floors` reports
-//!   the floor study at both ends.
+//!   casters in the air. So the preset takes the rear-wheel estimate, 0.0116 (low pile), the
+//!   lower end of the published 0.0116–0.0218; `upright_sim::floors` reports the floor study at
+//!   both ends (at 0.0218 the paper's ordering fails: carpet's resistance outweighs its
+//!   roughness for both controllers).
 //! - Roughness: [`RoughnessSpec`], the ISO 8608 form scaled to indoor floors (see there). The
 //!   ordering carpet > cement > tile is the paper's (§5.3, "carpet … highest roughness", tile
-//!   "lowest"); the levels are **assumptions**.
+//!   "lowest"); the levels are **assumptions**, carpet's at the upper limit of ISO 8608 class A
+//!   (32e-6 m³; it was 16e-6, the class's geometric mean, until the floor study was re-run with
+//!   the better-fitting type-2 footprint, see `upright_sim::floors`).
 
 use upright_num::Real;
 
@@ -203,7 +207,7 @@ impl<T: Real> Traction<T> {
 /// `G_d(n) = G_d(n0) (n/n0)^{−w}`, `n0 = 0.1` cycles/m, over the band `[n_min, n_max]`. ISO 8608
 /// class A ("very good" road) has `G_d(n0) < 32e-6 m³` (geometric mean 16e-6), `w = 2`. The
 /// height variance over the band is `σ² = G_d(n0) n0² (1/n_min − 1/n_max)` for `w = 2`; with
-/// the default band 0.1–20 cycles/m that is `σ ≈ 0.315 √G_d(n0)`: 1.26 mm for 16e-6 (carpet),
+/// the default band 0.1–20 cycles/m that is `σ ≈ 0.315 √G_d(n0)`: 1.78 mm for 32e-6 (carpet),
 /// 0.89 mm for 8e-6 (cement), 0.45 mm for 2e-6 (tile) — the order of the flatness tolerances of
 /// finished floors (DIN 18202:2019 table 3, rows 3–4, floors and screeds: 3–4 mm at 1 m
 /// measuring-point spacing, 1–2 mm at 0.1 m; a tolerance is a maximum, σ an RMS, so the match
@@ -311,7 +315,7 @@ impl FloorPreset {
                     roughness: None,
                 }
             }
-            FloorPreset::Carpet => (0.85, 0.0218, 16e-6),
+            FloorPreset::Carpet => (0.85, 0.0116, 32e-6),
             FloorPreset::Cement => (0.80, 0.0097, 8e-6),
             FloorPreset::Tile => (0.55, 0.0100, 2e-6),
         };

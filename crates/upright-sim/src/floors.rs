@@ -25,11 +25,37 @@
 //! improved design `upright` (issue 6 item 7) with its acceleration-compensated
 //! bias-estimating filter.
 //!
-//! # The paper's floor ordering (issue 6 item 6): not reproduced, and why
+//! # The paper's floor ordering (issue 6 item 6): reproduced at 30 kg, and what it rests on
 //!
 //! Only physical parameters within published ranges may be calibrated, never a controller
-//! parameter per floor. With the paper's controllers and one-state filter the chair as built
-//! does **not** order the floors carpet > cement > tile, and the model says why:
+//! parameter per floor. With the paper's controllers and one-state filter, a 30 kg user (where
+//! the calibrated controllers fall at tens of seconds, the paper's time scale) and the presets
+//! (carpet C_rr 0.0116, the low end of its published 0.0116–0.0218, and the roughest floor at
+//! ISO 8608 class A's upper limit, 32e-6 m³; cement 0.0097 / 8e-6; tile 0.0100 / 2e-6), the
+//! chair as built orders the floors carpet > cement > tile for both controllers, with type-2 ≥
+//! type-1 on every floor (`upright floors --controllers type1,type2 --payload-kg 30 --trials
+//! 500`, type-1 / type-2 mean time to fall): seed 1 carpet 88.0 / 98.2 s, cement 82.1 / 91.9,
+//! tile 77.4 / 87.7; seed 2 92.4 / 101.0, 86.5 / 96.4, 81.5 / 90.7 (65.7 and 67.2 s wall).
+//! `upright floor-map` finds 40 of the 455 floor assignments with the paper's roughness order
+//! that meet both requirements (the best by 4.9 s). The mechanism: both controllers' runs
+//! shorten as rolling resistance rises (point 1 below) and lengthen as the floor gets rougher,
+//! so a carpet that rolls only 1.2× harder than cement but is the roughest floor lasts
+//! longest, and the smoothest floor shortest.
+//!
+//! It rests on the type-2 footprint, which the paper's Table 3 does not pin down (its
+//! membership-function figures are lost). The default is the best of four calibrations against
+//! Table 3 (`upright calibrate --controller type2`, CMA-ES seeds 1–4; loss 14.70 for seed 4,
+//! against 17.21, 22.65 and 30.62 for seeds 1–3, every required property holding in all four).
+//! On tile at 30 kg with C_rr 0.0116, G_d(n0) from 0.5e-6 to 32e-6 m³ changes type-2's mean
+//! by +13.2 s with it, and by −12.2, −10.2 and −1.2 s with the others (200 trials × 120 s, seed
+//! 1; type-1 +15.8 s). With the earlier default (seed 1, kept as
+//! `configs/paper-calibrated-type2-seed1.toml`) and carpet's C_rr at either end, no floor
+//! parameters in their ranges give the ordering; the analysis of that case follows, and stays
+//! true of type-1 and of that footprint. Carpet's C_rr at its high end (0.0218, the whole
+//! manual-chair estimate, caster-dominated) fails with either footprint (point 5).
+//!
+//! With the earlier footprint (and carpet's earlier preset, C_rr 0.0218 and 16e-6 m³, where the
+//! numbers below say carpet):
 //!
 //! 1. **The paper's controllers roll away, and rolling resistance makes them roll faster.**
 //!    Their displacement FLS feeds back the wheel's speed only (ΔZ = z(k) − z(k−1) and Ż) with
@@ -101,9 +127,10 @@
 //!    35 kg (seed 1, where the means are 5.5–43 s); the closest misses by 1.7 s (seed 1), 1.8 s
 //!    (seed 2) and 1.2 s (35 kg).
 //!
-//! So the paper's ordering, which it attributes to grip ("a slippery surface"), needs a
-//! mechanism that makes the controllers demand forces near μ m g, and nothing physical in
-//! this model does at plausible values. Searched and measured (seed 1, no payload, 10 trials ×
+//! So with that footprint the paper's ordering, which the paper attributes to grip ("a
+//! slippery surface"), needed a mechanism that makes the controllers demand forces near μ m g,
+//! and nothing physical in this model does at plausible values; with the better-fitting
+//! footprint it needs none (grip still hardly matters: roughness and rolling resistance do it). Searched and measured (seed 1, no payload, 10 trials ×
 //! 120 s per cell unless stated; `examples/floor_probe.rs` prints a trial every 5 s):
 //!
 //! - **Gyro bias random walk** 0.02, 0.1, 0.3 (°/s)/√s (0.22–3.3 °/s of wander in 2 min; the

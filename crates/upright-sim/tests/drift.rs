@@ -96,8 +96,11 @@ fn steady_drift(config: &Config, kind: ControllerKind, drivetrain: bool) -> (f64
 
 fn flat_carpet() -> Config {
     let mut config = Config::default();
-    // Carpet's rolling resistance without its roughness, so the speed is steady.
+    // A carpet without its roughness, so the speed is steady, at the high end of carpet's
+    // published rolling resistance (0.0218; the preset is the low end, 0.0116), where the
+    // drift is fastest and the derivation's small-speed errors matter least.
     config.floor.roughness_gd_n0_m3 = Some(1e-30);
+    config.floor.rolling_resistance = Some(0.0218);
     config
 }
 
@@ -105,7 +108,10 @@ fn flat_carpet() -> Config {
 /// parameters.
 fn carpet_resistance_n(config: &Config) -> (upright_plant::WheelchairParams<f64>, f64) {
     let p = config.wheelchair_params().unwrap();
-    let crr = FloorPreset::Carpet.floor::<f64>().rolling_resistance;
+    let crr = config
+        .floor
+        .rolling_resistance
+        .unwrap_or(FloorPreset::Carpet.floor::<f64>().rolling_resistance);
     (p, crr * (p.m1 + p.m2) * p.g)
 }
 
