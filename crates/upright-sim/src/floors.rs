@@ -36,6 +36,12 @@
 //! type-1 on every floor (`upright floors --controllers type1,type2 --payload-kg 30 --trials
 //! 500`, type-1 / type-2 mean time to fall): seed 1 carpet 88.0 / 98.2 s, cement 82.1 / 91.9,
 //! tile 77.4 / 87.7; seed 2 92.4 / 101.0, 86.5 / 96.4, 81.5 / 90.7 (65.7 and 67.2 s wall).
+//! It holds in the narrow band of payloads where the controllers are marginal: on seed 3 (200
+//! trials × 120 s) at 30 and 32 kg, not at 28 kg (few falls; means within 1 s) nor 35 kg (all
+//! fall within 15–18 s). At 32 kg the means are the paper's order of size too: carpet 43.9 /
+//! 54.8 s (paper 54 / 70), cement 42.0 / 48.6 (41 / 52), tile 32.8 / 39.3 (22 / 33). At the
+//! ISO payloads it does not hold: nothing falls at 0 kg, a few trials at 25 kg, and from 50 kg
+//! everything within 2–6 s, carpet first.
 //! `upright floor-map` finds 40 of the 455 floor assignments with the paper's roughness order
 //! that meet both requirements (the best by 4.9 s). The mechanism: both controllers' runs
 //! shorten as rolling resistance rises (point 1 below) and lengthen as the floor gets rougher,
