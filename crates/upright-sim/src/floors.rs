@@ -176,11 +176,12 @@
 //!   0 falls in every floor × {type1, type2} cell (10 trials × 120 s, payload 0).
 //!
 //! Where grip does matter (`upright envelope --floor F --payload-kg 0,25`, true states, floor
-//! seed 1): the paper's controllers catch gently, and their envelope at payload 0 is the same
-//! on every floor (type-1 34.57° / 64.5 N·s, type-2 35.03° / 64.1 N·s). From a 34° start type-1
-//! asks 255 N, above tile's μ m g = 212 N, and the brief slip does not lose the chair. LQR and
-//! the improved design catch hard and lose about 10° of recoverable angle on tile (LQR 29.3°
-//! against 40.6° on cement and 41.9° on carpet; `upright` 30.4° against 40.1° and 40.3°), and
+//! seed 1; current defaults): the paper's controllers catch gently, and their envelope at
+//! payload 0 hardly depends on the floor (type-1 34.57° / 64.1–64.5 N·s; type-2 35.03° / 64.5
+//! N·s, 32.96° / 64.1 N·s on carpet). From a 34° start type-1 asks 255 N, above tile's
+//! μ m g = 212 N, and the brief slip does not lose the chair. LQR and the improved design catch
+//! hard and lose about 10° of recoverable angle on tile (LQR 29.3° against 40.6° on cement and
+//! 41.7° on carpet; `upright` 30.4° against 40.1° on both), and
 //! the improved design's falls under pushes beyond the (0 kg, 0.9 m: 20 N·s on tile,
 //! 30 N·s on cement) are the floor's. The shove leaves the idle chair pitching at
 //! `θ̇ = J (M h − m2 l2)/D0` and the floor carrying `(m1 + m2) g − m2 l2 θ̇²`: from 22.6 N·s
