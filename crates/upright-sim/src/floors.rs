@@ -197,8 +197,8 @@
 //!
 //! Performance: rolling control periods use the configured RK4 substeps (see
 //! `upright_plant::ChairPlant`); `upright floors --trials 200 --duration-s 120 --payload-kg 0`
-//! (12 cells) takes 63.9 s wall on this 2-core machine, 4,505 simulated s per s, and 20 trials
-//! × 60 s take 7.38 s on 1 thread and 3.88 s on 2 (1.90×, medians of 3), with identical JSON.
+//! (12 cells) takes 65.4 s wall on this 2-core machine, 4,406 simulated s per s, and 20 trials
+//! × 60 s take 7.21 s on 1 thread and 3.61 s on 2 (2.00×, medians of 3), with identical JSON.
 
 use std::path::Path;
 
