@@ -35,7 +35,8 @@
 //! chair as built orders the floors carpet > cement > tile for both controllers, with type-2 ≥
 //! type-1 on every floor (`upright floors --controllers type1,type2 --payload-kg 30 --trials
 //! 500`, type-1 / type-2 mean time to fall): seed 1 carpet 88.0 / 98.2 s, cement 82.1 / 91.9,
-//! tile 77.4 / 87.7; seed 2 92.4 / 101.0, 86.5 / 96.4, 81.5 / 90.7 (65.7 and 67.2 s wall).
+//! tile 77.4 / 87.7; seed 2 92.4 / 101.0, 86.5 / 96.4, 81.5 / 90.7 (65.7 and 67.2 s wall);
+//! seed 7 with 1,000 trials 88.9 / 99.4, 85.7 / 94.2, 80.3 / 90.1.
 //! It holds in the narrow band of payloads where the controllers are marginal: on seed 3 (200
 //! trials × 120 s) at 30 and 32 kg, not at 28 kg (few falls; means within 1 s) nor 35 kg (all
 //! fall within 15–18 s). At 32 kg the means are the paper's order of size too: carpet 43.9 /
