@@ -563,13 +563,36 @@ mod tests {
         let last = trace.last().unwrap();
         assert!(last.tilt_rad.abs() < 3f32.to_radians(), "{last:?}");
         assert!(forces.iter().all(|f| f.is_finite() && f.abs() <= 700.0));
-        // The chair pitched from −5° to upright: the encoder saw that pitch as well as the
-        // roll, so the recorded counts differ from the travel over the floor.
+        // The chair pitches from −5° to upright while it rolls, and the motor encoder sees
+        // both. The loop's odometry must recover the travel over the floor: compared with the
+        // plant's own z every period. (Read as floor travel, the counts would be off by
+        // r·5° ≈ 12.7 mm from the first period.)
         let mut chair = Chair::new(Variant::Upright, -5f64.to_radians(), 1).unwrap();
-        let first = chair.sense();
-        let r = WheelchairParams::<f64>::paper().l1;
+        let mut control = host_loop(Variant::Upright).unwrap();
         let mpc = calibrated::design_loop_config().base.metres_per_count;
-        let expected = (r * 5f64.to_radians() / mpc).round() as i32;
-        assert_eq!(first.position_counts, expected);
+        let (mut worst, mut naive_worst) = (0.0f64, 0.0f64);
+        let mut travel = 0.0f64;
+        let mut origin = None;
+        for _ in 0..5000 {
+            let z = chair.plant.state().z;
+            let r = chair.sense();
+            let out = control.step(&r.readings());
+            if out.fault.is_none() {
+                worst = worst.max((out.measurement.z - z).abs());
+            }
+            // The same counts read as travel over the floor, from the first reading.
+            let o = *origin.get_or_insert(r.position_counts);
+            naive_worst = naive_worst.max((f64::from(r.position_counts - o) * mpc - z).abs());
+            travel = travel.max(z.abs());
+            chair.actuate(control.duty(), out.duty);
+        }
+        assert!(travel > 0.01, "the chair rolled ({travel} m)");
+        // Measured: 4.9 mm at worst (the pitch estimate's error during the catch, times r),
+        // against 12.7 mm for the counts read as floor travel.
+        assert!(
+            naive_worst > 0.01,
+            "naive reading off by only {naive_worst} m"
+        );
+        assert!(worst < 8e-3, "odometry off by {worst} m");
     }
 }

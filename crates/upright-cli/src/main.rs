@@ -294,14 +294,34 @@ struct SimulateArgs {
     json: bool,
 }
 
+/// The Monte Carlo size shared by `floors` and `floor-map`.
 #[derive(clap::Args)]
-struct FloorsArgs {
-    /// Trials per floor, controller and payload.
+struct TrialArgs {
+    /// Trials per cell: per floor, controller and payload (`floors`), or per map cell and
+    /// controller (`floor-map`).
     #[arg(long, value_parser = trial_count)]
     trials: Option<u64>,
     /// Censoring time of a trial (s).
     #[arg(long, value_parser = run_length_s)]
     duration_s: Option<f64>,
+}
+
+impl TrialArgs {
+    /// Overrides an options struct's trial count and run length where given.
+    fn apply(&self, trials: &mut u64, duration_s: &mut f64) {
+        if let Some(n) = self.trials {
+            *trials = n;
+        }
+        if let Some(d) = self.duration_s {
+            *duration_s = d;
+        }
+    }
+}
+
+#[derive(clap::Args)]
+struct FloorsArgs {
+    #[command(flatten)]
+    run: TrialArgs,
     /// 4 trials of 10 s with no payload (unless given explicitly).
     #[arg(long)]
     quick: bool,
@@ -334,12 +354,8 @@ struct FloorMapArgs {
     /// Seated payload (kg); 30 kg is where the paper's controllers fall at tens of seconds.
     #[arg(long)]
     payload_kg: Option<f64>,
-    /// Trials per cell and controller.
-    #[arg(long, value_parser = trial_count)]
-    trials: Option<u64>,
-    /// Censoring time of a trial (s).
-    #[arg(long, value_parser = run_length_s)]
-    duration_s: Option<f64>,
+    #[command(flatten)]
+    run: TrialArgs,
     /// A 2 × 2 map of 4 trials × 10 s (a smoke test, not a result).
     #[arg(long)]
     quick: bool,
@@ -1096,12 +1112,7 @@ fn floors(config: &Config, args: FloorsArgs) -> Result<()> {
     } else {
         FloorsOptions::default()
     };
-    if let Some(n) = args.trials {
-        o.trials = n;
-    }
-    if let Some(d) = args.duration_s {
-        o.duration_s = d;
-    }
+    args.run.apply(&mut o.trials, &mut o.duration_s);
     if let Some(p) = args.payload_kg {
         o.payloads_kg = payload_list(p)?;
     }
@@ -1158,12 +1169,7 @@ fn floor_map(config: &Config, args: FloorMapArgs) -> Result<()> {
         payload_list(vec![p])?;
         o.payload_kg = p;
     }
-    if let Some(n) = args.trials {
-        o.trials = n;
-    }
-    if let Some(d) = args.duration_s {
-        o.duration_s = d;
-    }
+    args.run.apply(&mut o.trials, &mut o.duration_s);
     if let Some(c) = args.crr {
         if !fm::levels_are_ascending(&c) {
             bail!("--crr: rolling-resistance levels must be finite, >= 0 and ascending");

@@ -22,7 +22,7 @@
 //! chair's firmware does.
 
 use crate::hal::{BusVoltmeter, MotorDrive, RateGyro, TiltAccelerometer, WheelEncoder};
-use crate::step::{apply_verdict, f64_to_f32, i32_to_real, scaled, screen, EncoderScreen};
+use crate::step::{f64_to_f32, i32_to_real, positive, scaled, supervise, EncoderScreen, ImuScreen};
 use crate::{
     DriveModel, Duty, Fault, LoopConfig, LoopConfigError, Readings, StepOutput, Supervisor,
 };
@@ -53,13 +53,6 @@ impl DesignLoopConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), LoopConfigError> {
         self.base.validate()?;
-        let positive = |v: f64, name| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(LoopConfigError::Parameter(name))
-            }
-        };
         positive(self.wheel_radius_m, "wheel_radius_m")?;
         match self.speed_change_limit_m_s2 {
             Some(a) => positive(a, "speed_change_limit_m_s2"),
@@ -86,8 +79,7 @@ pub struct DesignLoop<T, F, C, S = NoSupervisor> {
     drive: Option<DriveModel<T>>,
     filter_every: u32,
     dt: T,
-    max_rate: T,
-    max_tilt: T,
+    imu: ImuScreen<T>,
     rad_per_count: f32,
     encoder: EncoderScreen,
     last_wheel_rate: Option<T>,
@@ -95,8 +87,6 @@ pub struct DesignLoop<T, F, C, S = NoSupervisor> {
     stepped: bool,
     tick: u32,
     periods_since_measure: u32,
-    last_gyro_sequence: Option<u32>,
-    last_tilt_sequence: Option<u32>,
 }
 
 impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
@@ -135,8 +125,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             drive: None,
             filter_every: base.kalman_every,
             dt: T::from_f64(base.control_dt_s),
-            max_rate: T::from_f64(base.max_rate_rad_s),
-            max_tilt: T::from_f64(base.max_tilt_rad),
+            imu: ImuScreen::new(base),
             rad_per_count: f64_to_f32(base.metres_per_count / config.wheel_radius_m),
             encoder: EncoderScreen::new(base),
             last_wheel_rate: None,
@@ -144,8 +133,6 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
             stepped: false,
             tick: 0,
             periods_since_measure: 0,
-            last_gyro_sequence: None,
-            last_tilt_sequence: None,
         })
     }
 
@@ -217,16 +204,7 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         V: BusVoltmeter,
         M: MotorDrive,
     {
-        let readings = Readings {
-            gyro: gyro.read_rate().ok(),
-            tilt: if self.filter_due() {
-                accelerometer.read_tilt().ok()
-            } else {
-                None
-            },
-            encoder: encoder.read().ok(),
-            bus_voltage: bus.read_bus_voltage().ok(),
-        };
+        let readings = Readings::read(gyro, accelerometer, encoder, bus, self.filter_due());
         let out = self.step(&readings);
         let ok = motor.set(out.duty).is_ok();
         (out, ok)
@@ -246,23 +224,13 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         self.stepped = true;
         self.periods_since_measure = self.periods_since_measure.saturating_add(1);
 
-        let gyro = screen(
-            readings.gyro,
-            &mut self.last_gyro_sequence,
-            self.max_rate,
-            [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
-        );
+        let gyro = self.imu.gyro(readings.gyro);
         let mut encoder = self.encoder.screen(readings.encoder);
         let mut tilt_fault = None;
         let mut kalman = None;
 
         if filter_due {
-            let tilt = screen(
-                readings.tilt,
-                &mut self.last_tilt_sequence,
-                self.max_tilt,
-                [Fault::TiltRead, Fault::TiltStale, Fault::TiltRange],
-            );
+            let tilt = self.imu.tilt(readings.tilt);
             if let Ok(angle) = tilt {
                 if !self.started {
                     self.filter.reset(angle);
@@ -333,14 +301,16 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         let force = if fault.is_some() { T::ZERO } else { out.force };
 
         // SAFETY SUPERVISOR: as in `ControlLoop::step`.
-        let verdict = self.supervisor.review(&SupervisorInput {
-            tick: self.tick,
-            measurement,
-            force,
-            fault,
-            tilt_fault,
-        });
-        let force = apply_verdict(force, verdict);
+        let force = supervise(
+            &mut self.supervisor,
+            SupervisorInput {
+                tick: self.tick,
+                measurement,
+                force,
+                fault,
+                tilt_fault,
+            },
+        );
         // With a drive model even 0 N needs a duty: duty 0 shorts the motors, which brake the
         // turning wheel (at 0.6 m/s relative, with the driver's full 35 A). So for up to
         // DRIVE_SPEED_HOLD_PERIODS after the last accepted encoder reading the duty is the

@@ -13,6 +13,7 @@
 //! `upright_plant::Drivetrain::force_to_duty`, which the simulator's firmware uses; this crate
 //! may not depend on the plant, so a test checks the two agree.
 
+use crate::step::positive;
 use crate::LoopConfigError;
 use upright_num::Real;
 
@@ -47,13 +48,6 @@ pub struct DriveParams {
 impl DriveParams {
     /// Checks every field; the error names it.
     pub fn validate(&self) -> Result<(), LoopConfigError> {
-        let positive = |v: f64, name| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(LoopConfigError::Parameter(name))
-            }
-        };
         positive(self.torque_constant_nm_a, "drive.torque_constant_nm_a")?;
         positive(self.back_emf_v_s_rad, "drive.back_emf_v_s_rad")?;
         positive(self.resistance_ohm, "drive.resistance_ohm")?;

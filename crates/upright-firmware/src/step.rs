@@ -1,6 +1,9 @@
 //! The control step: validate, estimate, control, supervise, drive.
 
-use crate::hal::{EncoderReading, MotorDrive, RateGyro, Reading, TiltAccelerometer, WheelEncoder};
+use crate::hal::{
+    BusVoltmeter, EncoderReading, MotorDrive, NoBusVoltmeter, RateGyro, Reading, TiltAccelerometer,
+    WheelEncoder,
+};
 use upright_control::{BalanceController, Measurement, Signal};
 use upright_estimation::{SensorStatus, TiltKalman, MAX_PLAUSIBLE_RATE};
 use upright_num::Real;
@@ -48,16 +51,18 @@ impl core::fmt::Display for LoopConfigError {
     }
 }
 
+/// `Ok` if `v` is finite and > 0, else the error naming `name`.
+pub(crate) fn positive(v: f64, name: &'static str) -> Result<(), LoopConfigError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(LoopConfigError::Parameter(name))
+    }
+}
+
 impl LoopConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), LoopConfigError> {
-        let positive = |v: f64, name| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(LoopConfigError::Parameter(name))
-            }
-        };
         positive(self.control_dt_s, "control_dt_s")?;
         positive(self.max_rate_rad_s, "max_rate_rad_s")?;
         positive(self.max_tilt_rad, "max_tilt_rad")?;
@@ -95,6 +100,35 @@ pub struct Readings {
     /// The motor bus voltage, V (used by [`crate::DesignLoop`] with a [`crate::DriveModel`];
     /// ignored by [`ControlLoop`]).
     pub bus_voltage: Option<Reading>,
+}
+
+impl Readings {
+    /// What a board reads this period: the gyro, the accelerometer if `tilt_due` (it is only
+    /// needed when the filter runs), the encoder and the bus voltage; a failed read is `None`.
+    pub fn read<G, A, E, V>(
+        gyro: &mut G,
+        accelerometer: &mut A,
+        encoder: &mut E,
+        bus: &mut V,
+        tilt_due: bool,
+    ) -> Self
+    where
+        G: RateGyro,
+        A: TiltAccelerometer,
+        E: WheelEncoder,
+        V: BusVoltmeter,
+    {
+        Readings {
+            gyro: gyro.read_rate().ok(),
+            tilt: if tilt_due {
+                accelerometer.read_tilt().ok()
+            } else {
+                None
+            },
+            encoder: encoder.read().ok(),
+            bus_voltage: bus.read_bus_voltage().ok(),
+        }
+    }
 }
 
 /// A reason a reading was not used.
@@ -258,7 +292,7 @@ pub struct StepOutput<T> {
 /// Screens one reading: read, fresh (its sample counter moved since `last`) and finite
 /// within `±bound`; `faults` names the three failures (read, stale, range).
 #[inline]
-pub(crate) fn screen<T: Real>(
+fn screen<T: Real>(
     reading: Option<Reading>,
     last: &mut Option<u32>,
     bound: T,
@@ -275,6 +309,49 @@ pub(crate) fn screen<T: Real>(
         Ok(v)
     } else {
         Err(range)
+    }
+}
+
+/// The gyro's and the accelerometer's screening: their bounds and last sample counters.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ImuScreen<T> {
+    max_rate: T,
+    max_tilt: T,
+    last_gyro_sequence: Option<u32>,
+    last_tilt_sequence: Option<u32>,
+}
+
+impl<T: Real> ImuScreen<T> {
+    /// Bounds from a validated configuration.
+    pub(crate) fn new(config: &LoopConfig) -> Self {
+        ImuScreen {
+            max_rate: T::from_f64(config.max_rate_rad_s),
+            max_tilt: T::from_f64(config.max_tilt_rad),
+            last_gyro_sequence: None,
+            last_tilt_sequence: None,
+        }
+    }
+
+    /// The gyro rate (rad/s), or why not.
+    #[inline]
+    pub(crate) fn gyro(&mut self, reading: Option<Reading>) -> Result<T, Fault> {
+        screen(
+            reading,
+            &mut self.last_gyro_sequence,
+            self.max_rate,
+            [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
+        )
+    }
+
+    /// The accelerometer tilt (rad), or why not.
+    #[inline]
+    pub(crate) fn tilt(&mut self, reading: Option<Reading>) -> Result<T, Fault> {
+        screen(
+            reading,
+            &mut self.last_tilt_sequence,
+            self.max_tilt,
+            [Fault::TiltRead, Fault::TiltStale, Fault::TiltRange],
+        )
     }
 }
 
@@ -359,14 +436,17 @@ impl EncoderScreen {
     }
 }
 
-/// The force a supervisor's verdict lets through.
+/// Asks the supervisor about this period's command and returns the force it lets through.
 #[inline]
-pub(crate) fn apply_verdict<T: Real>(force: T, verdict: Verdict<T>) -> T {
-    match verdict {
-        Verdict::Pass => force,
+pub(crate) fn supervise<T: Real, S: Supervisor<T>>(
+    supervisor: &mut S,
+    input: SupervisorInput<T>,
+) -> T {
+    match supervisor.review(&input) {
+        Verdict::Pass => input.force,
         Verdict::Limit(max) if max.is_finite() => {
             let max = max.abs();
-            force.clamp_to(-max, max)
+            input.force.clamp_to(-max, max)
         }
         Verdict::Limit(_) => T::ZERO,
         Verdict::Stop => T::ZERO,
@@ -382,13 +462,10 @@ pub struct ControlLoop<T, C, S = NoSupervisor> {
     supervisor: S,
     duty: Duty<T>,
     kalman_every: u32,
-    max_rate: T,
-    max_tilt: T,
+    imu: ImuScreen<T>,
     metres_per_count: f32,
     encoder: EncoderScreen,
     tick: u32,
-    last_gyro_sequence: Option<u32>,
-    last_tilt_sequence: Option<u32>,
     theta_hat: T,
 }
 
@@ -445,13 +522,10 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
             supervisor,
             duty: Duty::new(config.force_at_full_duty_n),
             kalman_every: config.kalman_every,
-            max_rate: T::from_f64(config.max_rate_rad_s),
-            max_tilt: T::from_f64(config.max_tilt_rad),
+            imu: ImuScreen::new(config),
             metres_per_count: f64_to_f32(config.metres_per_count),
             encoder: EncoderScreen::new(config),
             tick: 0,
-            last_gyro_sequence: None,
-            last_tilt_sequence: None,
             theta_hat: T::ZERO,
         })
     }
@@ -482,16 +556,13 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         E: WheelEncoder,
         M: MotorDrive,
     {
-        let readings = Readings {
-            gyro: gyro.read_rate().ok(),
-            tilt: if self.kalman_due() {
-                accelerometer.read_tilt().ok()
-            } else {
-                None
-            },
-            encoder: encoder.read().ok(),
-            bus_voltage: None,
-        };
+        let readings = Readings::read(
+            gyro,
+            accelerometer,
+            encoder,
+            &mut NoBusVoltmeter,
+            self.kalman_due(),
+        );
         let out = self.step(&readings);
         let ok = motor.set(out.duty).is_ok();
         (out, ok)
@@ -519,12 +590,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         self.tick = self.tick.wrapping_add(1);
 
         // 1. Validation.
-        let gyro = screen(
-            readings.gyro,
-            &mut self.last_gyro_sequence,
-            self.max_rate,
-            [Fault::GyroRead, Fault::GyroStale, Fault::GyroRange],
-        );
+        let gyro = self.imu.gyro(readings.gyro);
         let encoder = self.encoder.screen(readings.encoder).map(|(z, v)| {
             (
                 scaled::<T>(z, self.metres_per_count),
@@ -536,12 +602,7 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
 
         // 2. Kalman filter (100 Hz).
         if kalman_due {
-            let tilt = screen(
-                readings.tilt,
-                &mut self.last_tilt_sequence,
-                self.max_tilt,
-                [Fault::TiltRead, Fault::TiltStale, Fault::TiltRange],
-            );
+            let tilt = self.imu.tilt(readings.tilt);
             if let Ok(angle) = tilt {
                 if !self.kalman_started {
                     self.kalman.reset(angle);
@@ -581,14 +642,16 @@ impl<T: Real, C: BalanceController<T>, S: Supervisor<T>> ControlLoop<T, C, S> {
         // 4. SAFETY SUPERVISOR — the one place a later safety layer decides what reaches the
         //    motor (limits, tip-over detection, latching stop, watchdog of consecutive faults).
         //    It sees everything the step knows; today `NoSupervisor` passes every command.
-        let verdict = self.supervisor.review(&SupervisorInput {
-            tick: self.tick,
-            measurement,
-            force,
-            fault,
-            tilt_fault,
-        });
-        let force = apply_verdict(force, verdict);
+        let force = supervise(
+            &mut self.supervisor,
+            SupervisorInput {
+                tick: self.tick,
+                measurement,
+                force,
+                fault,
+                tilt_fault,
+            },
+        );
 
         // 5. Force → duty.
         StepOutput {

@@ -305,6 +305,12 @@ where
     flight
 }
 
+/// The largest |θ| (degrees) over the flight's last second (1 000 control periods).
+fn last_second_worst_deg(f: &Flight) -> f64 {
+    let tail = &f.theta[f.theta.len().saturating_sub(1000)..];
+    tail.iter().fold(0.0f64, |m, t| m.max(t.abs())).to_degrees()
+}
+
 fn max_gap(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
@@ -460,8 +466,7 @@ fn the_f32_firmware_balances_every_iso_payload_on_every_floor_and_takes_the_push
             assert_eq!(fw.faults, 0, "{name}");
             // Recovered: upright and back near its start by the end.
             let last = fw.theta.len() - 1;
-            let tail = &fw.theta[last - 1000..];
-            let worst = tail.iter().fold(0.0f64, |m, t| m.max(t.abs())).to_degrees();
+            let worst = last_second_worst_deg(&fw);
             assert!(worst < 2.0, "{name}: {worst:.2}° in the last second");
             assert!(
                 fw.z[last].abs() < 0.3,
@@ -520,11 +525,7 @@ fn the_f32_firmware_rides_out_sensor_dropouts_in_a_push() {
             20
         };
         assert_eq!(fw.faults, expected_faults, "{name}");
-        let last = fw.theta.len() - 1;
-        let worst = fw.theta[last - 1000..]
-            .iter()
-            .fold(0.0f64, |m, t| m.max(t.abs()))
-            .to_degrees();
+        let worst = last_second_worst_deg(&fw);
         assert!(worst < 2.0, "{name}: {worst:.2}° in the last second");
     }
 }
