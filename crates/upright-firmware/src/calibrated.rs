@@ -164,6 +164,8 @@ pub fn supervisor_config() -> SupervisorConfig {
         accel_degraded_s: 0.05,
         gyro_only_max_s: 2.0,
         stuck_s: 0.1,
+        gyro_frozen_s: Some(0.05),
+        encoder_turn_rad: Some(0.005),
         gyro_resolution_rad_s: 0.0028,
         tilt_resolution_rad: 0.002,
         motion_angle_rad: 0.035,

@@ -175,6 +175,22 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
         &mut self.controller
     }
 
+    /// The duty for `force`, N, as this loop would send it: the drive model's at the last
+    /// accepted wheel speed (0 before any) and `bus_voltage` (its nominal if `None` or
+    /// implausible), or the linear duty without a drive model. Never panics; a non-finite
+    /// force is duty 0.
+    pub fn duty_for(&self, force: T, bus_voltage: Option<T>) -> i16 {
+        match &self.drive {
+            Some(d) => d.duty_command(
+                force,
+                self.last_wheel_rate.unwrap_or(T::ZERO),
+                d.bus_or_nominal(bus_voltage),
+                crate::DUTY_FULL_SCALE,
+            ),
+            None => self.duty.of(force),
+        }
+    }
+
     /// The tilt filter's angle now, rad.
     pub fn angle(&self) -> T {
         self.estimator.angle()

@@ -8,6 +8,7 @@
 //! (sensors, filter, controller, supervisor, duty). One control period for the simulator, the
 //! host rig and the chip alike.
 
+use crate::hal::Error as _;
 use crate::transition::{
     CasterCommand, Handover, RideCommand, RideInputs, RideRequest, Transition, TransitionConfig,
 };
@@ -105,7 +106,16 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>> Ri
         controller.set_hold_limit(ride.hold_limit_n);
         board.set_platform_duty(ride.platform_duty.to_f32());
         board.set_casters(ride.caster);
-        let tick = self.balance.tick_on(board);
+        let mut tick = self.balance.tick_on(board);
+        if let (Some(force), crate::Mode::Stop(_)) = (ride.fail_forward_n, tick.step.supervisor) {
+            // Failing forward (the transition's docs): the stopped step sent duty 0; this
+            // period's duty is the fail-forward's, written over it.
+            let bus = tick.readings.bus_voltage.map(|r| T::from_f32(r.value));
+            let duty = self.balance.duty_for(force, bus);
+            tick.motor = board.set(duty).map_err(|e| e.kind());
+            tick.step.force = force;
+            tick.step.duty = duty;
+        }
         // What the supervisor asks for reaches the transition next period: a landing, or (on
         // four wheels, where a stop is safe) no stand-up.
         let mode = tick.step.supervisor;

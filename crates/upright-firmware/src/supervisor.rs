@@ -15,7 +15,9 @@
 //!   explain (a MEMS gyro's or accelerometer's noise spans about an ADC step, so a reading that
 //!   stays within half a step while the chair turns is a frozen converter or bus, not a still
 //!   chair; a still chair trips nothing, because nothing else moves either, and a gyro frozen
-//!   at a steady rate is a steady turn unless the accelerometer says otherwise);
+//!   at a steady rate is a steady turn unless the accelerometer says otherwise); a gyro whose
+//!   reading has not moved at all for `gyro_frozen_s` is stuck whatever the others say, for
+//!   a live one's noise would have moved it (the chair's gyro; not a simulator's exact one);
 //! - the **estimator** disagreeing with its sensors: the accelerometer's innovation against the
 //!   filter's prediction, normalised by the variance the filter expected of it
 //!   (`residual² > gate² · (P⁻ + R)`, with an absolute floor), for consecutive samples; and
@@ -31,9 +33,9 @@
 //! | condition | mode |
 //! |---|---|
 //! | gyro or encoder missing/invalid, shorter than its timeout | `Degraded` (the step commands 0 N those periods) |
-//! | gyro or encoder missing/invalid for `gyro_timeout_s` / `encoder_timeout_s`; gyro stuck | `Stop` |
+//! | gyro or encoder missing/invalid for `gyro_timeout_s` / `encoder_timeout_s`; gyro or encoder stuck | `Stop` |
 //! | accelerometer missing/invalid for `accel_degraded_s` | `Degraded` (the filter runs on the gyro alone) |
-//! | … for `gyro_only_max_s`; accelerometer or encoder stuck | `Land` |
+//! | … for `gyro_only_max_s`; accelerometer stuck | `Land` |
 //! | innovation outside the gate for `innovation_degraded_samples` / `innovation_land_samples` | `Degraded` / `Land` |
 //! | gyro and accelerometer disagree over one window / `disagreement_land_windows` windows | `Degraded` / `Land` |
 //! | outside the envelope for `envelope_s` | `Land` |
@@ -301,6 +303,23 @@ pub struct SupervisorConfig {
     /// How long a reading may stay within its resolution while the chair moves before it is
     /// stuck, s.
     pub stuck_s: f64,
+    /// How long the gyro's reading may stay within its resolution *whatever the other sensors
+    /// say* before it is stuck (`Stop`), s; `None` for a gyro that can legitimately read the
+    /// same value for long (an exact, noiseless one, as a simulator has). A MEMS gyro's noise
+    /// keeps a real one moving: the LPR510AL's 0.17 °/s RMS over its 140 Hz bandwidth against
+    /// the 10-bit ADC's 0.32 °/s step leaves one code at most about two samples in three, so
+    /// fifty in a row (50 ms at 1 kHz) is one chance in 10⁸ — a frozen converter or bus,
+    /// found long before a chair balancing on the frozen rate has moved the 2° the
+    /// motion-based test (`stuck_s`, `motion_angle_rad`) needs.
+    pub gyro_frozen_s: Option<f64>,
+    /// For an encoder on the motor, reading the wheel *relative to the frame*: how far the
+    /// bias-corrected gyro may turn within `stuck_s` under an encoder that has not counted
+    /// before the encoder is stuck (`Stop`), rad; `None` for an encoder reading the travel over
+    /// the floor, which a chair pitching on the spot legitimately leaves still (then only
+    /// `motion_angle_rad` on both angle sensors counts). On the motor a frame turning over a
+    /// wheel that stays on the floor turns the motor, and the wheel would have to roll with the
+    /// frame, locked to it, for the count to stand still — which no balancing loop holds.
+    pub encoder_turn_rad: Option<f64>,
     /// The gyro's resolution, rad/s: a change of at most this is no change.
     pub gyro_resolution_rad_s: f64,
     /// The accelerometer tilt's resolution, rad.
@@ -411,6 +430,13 @@ fn check_positive(v: f64, name: &'static str) -> Result<(), SupervisorConfigErro
 /// long against one noisy sample, short against `stuck_s`.
 pub const TILT_SMOOTHING: f64 = 0.2;
 
+/// How recently the gyro's reading must have changed for its turn alone to condemn a motor
+/// encoder that has not counted (`encoder_turn_rad`), periods: a live gyro's noise moves it
+/// within a few periods, while one frozen at a rate would "turn" under any encoder. At two
+/// samples in three on one code, a live gyro stands still for five periods one time in twelve,
+/// which only delays the verdict.
+const GYRO_LIVE_PERIODS: u32 = 5;
+
 /// The longest duration a threshold may hold, in periods: far beyond any run (11 days at
 /// 1 kHz), small enough for a `u32` counter.
 const MAX_PERIODS: f64 = 1e9;
@@ -473,6 +499,15 @@ impl SupervisorConfig {
         }
         if let Some(t) = self.traction_limit_n {
             check_positive(t, "traction_limit_n")?;
+        }
+        if let Some(t) = self.encoder_turn_rad {
+            check_positive(t, "encoder_turn_rad")?;
+        }
+        if let Some(t) = self.gyro_frozen_s {
+            check_positive(t, "gyro_frozen_s")?;
+            if t / self.control_dt_s > MAX_PERIODS {
+                return Err(field("gyro_frozen_s", "at most 1e9 control periods"));
+            }
         }
         if self.innovation_degraded_samples == 0 {
             return Err(field("innovation_degraded_samples", "at least 1"));
@@ -599,6 +634,10 @@ struct Limits<T> {
     accel_degraded: u32,
     accel_land: u32,
     stuck: u32,
+    /// `gyro_frozen_s` in periods, `u32::MAX` when none.
+    gyro_frozen: u32,
+    /// `encoder_turn_rad`, `T::MAX` when none.
+    encoder_turn: T,
     gyro_resolution: T,
     tilt_resolution: T,
     motion_angle: T,
@@ -790,6 +829,8 @@ impl<T: Real> SafetySupervisor<T> {
             accel_degraded: p(config.accel_degraded_s),
             accel_land: p(config.gyro_only_max_s),
             stuck: p(config.stuck_s),
+            gyro_frozen: config.gyro_frozen_s.map_or(u32::MAX, p),
+            encoder_turn: config.encoder_turn_rad.map_or(T::MAX, c),
             gyro_resolution: c(config.gyro_resolution_rad_s),
             tilt_resolution: c(config.tilt_resolution_rad),
             motion_angle: c(config.motion_angle_rad),
@@ -888,16 +929,25 @@ impl<T: Real> SafetySupervisor<T> {
                 let f = &mut m.gyro_freeze;
                 if !started || (rate - f.last).abs() > k.gyro_resolution {
                     f.changed(rate, tick, m.angle, m.tilt);
-                } else if tick.wrapping_sub(f.since) >= k.stuck {
-                    // A steady rate is a steady turn: only an accelerometer that turned
-                    // otherwise than the frozen reading says counts against it.
-                    let turned = m.angle - f.angle;
-                    if ((m.tilt - f.tilt) - turned).abs() > k.motion_angle {
+                } else {
+                    let held = tick.wrapping_sub(f.since);
+                    if held >= k.gyro_frozen {
+                        // Noise alone would have moved it by now.
                         code = STOP | (GYRO + STUCK);
+                    } else if held >= k.stuck {
+                        // A steady rate is a steady turn: only an accelerometer that turned
+                        // otherwise than the frozen reading says counts against it.
+                        let turned = m.angle - f.angle;
+                        if ((m.tilt - f.tilt) - turned).abs() > k.motion_angle {
+                            code = STOP | (GYRO + STUCK);
+                        }
                     }
                 }
             }
             Err(fault) => {
+                // A gyro that returns is judged afresh: its absence is not its standing still.
+                let f = &mut m.gyro_freeze;
+                f.changed(f.last, tick, m.angle, m.tilt);
                 m.gyro_bad = m.gyro_bad.saturating_add(1);
                 m.gyro_issue = sensor_issue(fault);
                 let severity = if m.gyro_bad >= k.gyro_timeout {
@@ -938,14 +988,16 @@ impl<T: Real> SafetySupervisor<T> {
                 if !started || counts != f.last {
                     f.changed(counts, tick, m.angle, m.tilt);
                 } else if tick.wrapping_sub(f.since) >= k.stuck
-                    && (m.angle - f.angle).abs() > k.motion_angle
-                    && (m.tilt - f.tilt).abs() > k.motion_angle
+                    && ((m.angle - f.angle).abs() > k.encoder_turn
+                        && tick.wrapping_sub(m.gyro_freeze.since) < GYRO_LIVE_PERIODS
+                        || (m.angle - f.angle).abs() > k.motion_angle
+                            && (m.tilt - f.tilt).abs() > k.motion_angle)
                 {
                     // Both angle sensors must have seen the turn: a gyro frozen at a rate the
                     // chair does not have is the gyro's fault, not the wheel's. (A still wheel
                     // under a pitching chair is rigid rolling, which a balancing loop never
                     // holds for long.)
-                    code = worse(code, LAND | (ENCODER + STUCK));
+                    code = worse(code, STOP | (ENCODER + STUCK));
                 }
             }
             Err(fault) => {
@@ -1327,14 +1379,20 @@ mod tests {
         fly(&mut s, 1000..1000 + n - 1, |_, i| {
             i.gyro = Err(Fault::GyroRead)
         });
-        let v = fly(&mut s, 2000..2010, |_, _| {});
+        let v = fly(&mut s, 1000 + n - 1..1010 + n, |_, _| {});
         assert_eq!(v.last().unwrap().0, Mode::Normal);
     }
 
     #[test]
     fn a_frozen_gyro_stops_once_the_accelerometer_has_seen_the_chair_turn_otherwise() {
         let n = cfg().periods(cfg().stuck_s) as usize;
-        let mut s = supervisor();
+        // The motion-based test alone (the chair's own supervisor also finds a reading that
+        // does not move at all sooner, `gyro_frozen_s`: the next test).
+        let mut s = SafetySupervisor::new(&SupervisorConfig {
+            gyro_frozen_s: None,
+            ..cfg()
+        })
+        .unwrap();
         fly(&mut s, 0..1000, |_, _| {});
         // From period 1000 the gyro reads 0.5 rad/s and nothing else while the chair (by the
         // accelerometer) stands still: in 70 ms it has "turned" 2°, which the accelerometer
@@ -1351,18 +1409,79 @@ mod tests {
     #[test]
     fn a_steady_gyro_is_not_stuck_when_the_chair_turns_with_it_or_stands_still() {
         let mut s = supervisor();
-        // A steady 0.2 rad/s turn for 2 s, the accelerometer agreeing.
+        // A steady 0.2 rad/s turn for 2 s (with a live gyro's noise), the accelerometer
+        // agreeing.
         let v = fly(&mut s, 0..2000, |k, i| {
-            i.gyro = Ok(0.2);
+            i.gyro = Ok(0.2 + gyro_noise(k));
             if let Some(t) = i.tilt.as_mut() {
                 *t = Ok(0.2 * f64::from(k) * 1e-3 + tilt_noise(k));
             }
             i.encoder = Ok(i32::try_from(k).unwrap());
         });
         assert_eq!(first_change(&v), None);
-        // A gyro that reads exactly 0 on a chair that stands still (a noise-free simulator).
-        let mut s = supervisor();
+        // A gyro that reads exactly 0 on a chair that stands still (a noise-free simulator),
+        // for a supervisor told that its gyro can.
+        let mut s = SafetySupervisor::new(&SupervisorConfig {
+            gyro_frozen_s: None,
+            ..cfg()
+        })
+        .unwrap();
         let v = fly(&mut s, 0..5000, |_, i| i.gyro = Ok(0.0));
+        assert_eq!(first_change(&v), None);
+    }
+
+    #[test]
+    fn a_gyro_that_stops_moving_at_all_is_stuck_whatever_the_others_say() {
+        // The chair's gyro (its noise moves it every few periods) freezes at its last value on
+        // a still chair, so nothing else shows a turn: stuck `gyro_frozen_s` after its last
+        // change, not before.
+        let c = cfg();
+        let n = c.periods(c.gyro_frozen_s.unwrap()) as usize;
+        assert_eq!(n, 50);
+        let mut s = supervisor();
+        fly(&mut s, 0..1000, |_, _| {});
+        let last = gyro_noise(999);
+        let v = fly(&mut s, 1000..1100, |_, i| i.gyro = Ok(last));
+        let stop = Mode::Stop(Reason::Gyro(SensorIssue::Stuck));
+        let (at, mode) = first_change(&v).unwrap();
+        assert_eq!(mode, stop);
+        // Its last change was at period 999 or a little before (the noise repeats values).
+        assert!((n - 8..n).contains(&at), "stuck at {at}");
+        // A gyro that comes back after a dropout is not frozen for the time it was away.
+        let mut s = supervisor();
+        fly(&mut s, 0..1000, |_, _| {});
+        fly(&mut s, 1000..1090, |_, i| i.gyro = Err(Fault::GyroRead));
+        let v = fly(&mut s, 1090..1100, |_, _| {});
+        assert_eq!(v.last().unwrap().0, Mode::Normal);
+    }
+
+    #[test]
+    fn a_motor_encoder_that_stops_counting_under_a_turning_frame_is_stuck_and_a_frozen_gyro_is_not_blamed_on_it(
+    ) {
+        let c = cfg();
+        let n = c.periods(c.stuck_s) as usize;
+        // The frame turns at 0.2 rad/s (gyro and accelerometer agree) and the wheel's encoder
+        // on the motor stands still from period 1000: after `stuck_s` the gyro has turned
+        // 1.1°, beyond `encoder_turn_rad`, and far less than the 2° both sensors would need.
+        let mut s = supervisor();
+        let turning = |k: u32, i: &mut SupervisorInput<f64>| {
+            i.gyro = Ok(0.2 + gyro_noise(k));
+            if let Some(t) = i.tilt.as_mut() {
+                *t = Ok(0.2 * f64::from(k) * 1e-3 + tilt_noise(k));
+            }
+            i.encoder = Ok(i32::try_from(k.min(1000)).unwrap());
+        };
+        let v = fly(&mut s, 0..1200, turning);
+        let (at, mode) = first_change(&v).unwrap();
+        assert_eq!(mode, Mode::Stop(Reason::Encoder(SensorIssue::Stuck)));
+        assert_eq!(at, 1000 + n);
+        // Without the rule (an encoder over the floor) the same run is not judged so soon.
+        let mut s = SafetySupervisor::new(&SupervisorConfig {
+            encoder_turn_rad: None,
+            ..cfg()
+        })
+        .unwrap();
+        let v = fly(&mut s, 0..1000 + n as u32 + 1, turning);
         assert_eq!(first_change(&v), None);
     }
 
@@ -1454,7 +1573,7 @@ mod tests {
         });
         assert_eq!(
             first_change(&v),
-            Some((stuck, Mode::Land(Reason::Encoder(SensorIssue::Stuck))))
+            Some((stuck, Mode::Stop(Reason::Encoder(SensorIssue::Stuck))))
         );
     }
 

@@ -281,6 +281,14 @@ pub struct TransitionConfig<T> {
     /// The heaviest user the balance controller is rated to carry, kg, as identified (so
     /// including the identification's error): a heavier one is refused before lift-off.
     pub max_user_kg: T,
+    /// The fail-forward's wheel force, N (a magnitude; applied backwards, which pitches the
+    /// frame forward): when the supervisor stops the drive while the chair is on two wheels
+    /// (module docs, "Failing forward").
+    pub fail_forward_force_n: T,
+    /// How long the fail-forward's force is applied backwards, s; then as long forwards (the
+    /// wheels end the doublet about as fast as they began it, the frame pitched forward), and
+    /// then the duty is 0: the windings brake the wheels, which slows the fall.
+    pub fail_forward_s: T,
 }
 
 /// What the transition reads in one period.
@@ -323,6 +331,9 @@ pub struct RideCommand<T> {
     pub hold_limit_n: T,
     /// Set in the period a stand-up is refused or abandoned.
     pub refused: Option<Refusal>,
+    /// During the fail-forward's push, the wheel force the ride loop sends in place of the
+    /// stopped step's duty 0 (open loop, N; negative: backwards); `None` otherwise.
+    pub fail_forward_n: Option<T>,
 }
 
 /// The state machine (module docs).
@@ -357,6 +368,10 @@ pub struct Transition<T> {
     caster_drive_s: T,
     refused: Option<Refusal>,
     last_refusal: Option<Refusal>,
+    /// Failing forward (module docs): the supervisor stopped the drive on two wheels.
+    failing: bool,
+    /// Time since the fail-forward began, s.
+    failing_for: T,
 }
 
 impl<T: Real> Transition<T> {
@@ -382,7 +397,15 @@ impl<T: Real> Transition<T> {
             caster_drive_s: T::ZERO,
             refused: None,
             last_refusal: None,
+            failing: false,
+            failing_for: T::ZERO,
         }
+    }
+
+    /// Whether the chair is failing forward onto its casters (module docs): the supervisor
+    /// stopped the drive while it was on two wheels, and it is not yet down.
+    pub fn failing_forward(&self) -> bool {
+        self.failing
     }
 
     /// Where the ride is.
@@ -435,6 +458,49 @@ impl<T: Real> Transition<T> {
         let pitch = inputs.pitch_rad.filter(|p| p.is_finite());
         let rate = inputs.pitch_rate_rad_s.filter(|p| p.is_finite());
         let mut caster = CasterCommand::Hold;
+
+        let two_wheels = matches!(
+            self.phase,
+            Phase::LiftOff | Phase::Balancing | Phase::Landing
+        );
+        if inputs.stop_request && two_wheels && !self.failing {
+            // The drive is stopped on two wheels: nothing balances the chair any more. Make
+            // the fall go forward, onto the casters, and not back onto the anti-tip wheels.
+            self.failing = true;
+            self.failing_for = T::ZERO;
+
+            self.authority = T::ZERO;
+            self.tipping = false;
+            self.target_speed = T::ZERO;
+            if let Some(s) = platform {
+                self.target = s;
+            }
+            self.enter(Phase::Landing);
+        }
+        if self.failing {
+            self.failing_for += self.dt;
+
+            // The platform holds where it is (its screw is self-locking: moving it now would
+            // push on the frame), the casters come down, the pitch is what it is.
+            self.target_speed = T::ZERO;
+            if let Some(p) = pitch {
+                self.reference = p;
+            }
+            let resting = inputs.caster_ends.0
+                && pitch.is_some_and(|p| p >= c.four_wheel_pitch_rad - c.rest_tolerance_rad)
+                && rate.is_some_and(|r| r.abs() <= c.still_rate_rad_s);
+            self.resting_for = if resting {
+                self.resting_for + self.dt
+            } else {
+                T::ZERO
+            };
+            if self.loaded_for >= c.switch_debounce_s || self.resting_for >= c.rest_time_s {
+                self.failing = false;
+                self.touched_down = true;
+                self.enter(Phase::FourWheel);
+            }
+            return self.finish(inputs, CasterCommand::Lower, platform);
+        }
 
         match self.phase {
             Phase::FourWheel => {
@@ -757,6 +823,16 @@ impl<T: Real> Transition<T> {
                 T::MAX
             },
             refused: self.refused,
+            // After the push the stopped step's duty 0 stands: the windings brake the wheels,
+            // which slows the fall (a duty "for 0 N" would match the back-EMF and let them
+            // roll free).
+            fail_forward_n: match self.failing {
+                true if self.failing_for <= c.fail_forward_s => Some(-c.fail_forward_force_n),
+                true if self.failing_for <= c.fail_forward_s + c.fail_forward_s => {
+                    Some(c.fail_forward_force_n)
+                }
+                _ => None,
+            },
         }
     }
 }
@@ -946,6 +1022,8 @@ mod tests {
             hold_gains: (400.0, 300.0),
             balance: model(),
             max_user_kg: 1000.0,
+            fail_forward_force_n: 120.0,
+            fail_forward_s: 0.05,
         }
     }
 

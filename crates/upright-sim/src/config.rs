@@ -276,6 +276,10 @@ pub struct SupervisorSection {
     pub accel_degraded_s: f64,
     pub gyro_only_max_s: f64,
     pub stuck_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gyro_frozen_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encoder_turn_rad: Option<f64>,
     pub gyro_resolution_rad_s: f64,
     pub tilt_resolution_rad: f64,
     pub motion_angle_rad: f64,
@@ -330,6 +334,8 @@ impl SupervisorSection {
             accel_degraded_s: self.accel_degraded_s,
             gyro_only_max_s: self.gyro_only_max_s,
             stuck_s: self.stuck_s,
+            gyro_frozen_s: self.gyro_frozen_s,
+            encoder_turn_rad: self.encoder_turn_rad,
             gyro_resolution_rad_s: self.gyro_resolution_rad_s,
             tilt_resolution_rad: self.tilt_resolution_rad,
             motion_angle_rad: self.motion_angle_rad,

@@ -246,6 +246,16 @@ pub fn transition_config(
             switch_moment_kg_m: casters.load_switch_threshold * casters.wheel.hub_x / params.g,
         },
         max_user_kg: max_user_kg(controller),
+        // The fail-forward: a doublet at the wheels, 150 N backwards for 60 ms and as long
+        // forwards. Linearised (θ̈ = K1 θ + K2 u), it leaves the wheels about as fast as it
+        // found them and the frame turned forward by |K2| F T² = 0.5–1.0° (|K2| = 0.035–0.06
+        // (kg m)⁻¹ from the 100 kg user to none), ahead of the few tenths of a degree a
+        // balancing chair is ever behind its balance point (during lift-off it follows a
+        // reference turning back at under 1°/s). Then the windings brake the wheels: a single
+        // backward push would leave the chair rolling back, and braked wheels rolling back drag
+        // the frame back with them; left free, the wheels would let it fall twice as fast.
+        fail_forward_force_n: 150.0,
+        fail_forward_s: 0.06,
     })
 }
 
@@ -422,7 +432,9 @@ pub fn run_ride(
         // An unplanned touchdown: the casters back on the floor after half a second in the
         // air, outside a landing.
         let caster_force = stand_out.map_or(0.0, |o| o.caster_force_peak);
-        if matches!(rt.ride.phase, Phase::LiftOff | Phase::Balancing) {
+        if matches!(rt.ride.phase, Phase::LiftOff | Phase::Balancing)
+            || ride_loop.transition().failing_forward()
+        {
             if caster_force > 0.0 {
                 if airborne_s >= 0.5 && report.unplanned_touchdown.is_none() {
                     let speed = chair_plant

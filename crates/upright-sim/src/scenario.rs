@@ -469,7 +469,16 @@ pub fn sim_supervisor(config: &Config, board: &SimBoard) -> Result<SimSupervisor
     let force = config
         .force_limit()
         .map_or(s.force_limit_n, |f| f.min(s.force_limit_n));
-    let firmware = s.firmware(config.simulation.control_dt_s, k1, k2, force);
+    let mut firmware = s.firmware(config.simulation.control_dt_s, k1, k2, force);
+    if !board.has_chair_sensors() {
+        // Exact and modelled-noise gyros can read one value for long (an exact one at rest
+        // reads 0 every period): only the chair's converter is known to move.
+        firmware.gyro_frozen_s = None;
+    }
+    if board.encoder_mount() != upright_estimation::EncoderMount::Motor {
+        // Over the floor, a chair pitching on the spot leaves its encoder still.
+        firmware.encoder_turn_rad = None;
+    }
     SafetySupervisor::new(&firmware)
         .map(|s| SimSupervisor::Safety(Box::new(s)))
         .map_err(|e| component("supervisor", e))
@@ -784,6 +793,22 @@ pub fn control_loop(
     control_loop_with(config, scenario, board, |c| c)
 }
 
+/// The largest gyro reading the chair's loop accepts, rad/s: 99 % of the LPR510AL's `OUT`
+/// rail (400 °/s). A reading at the rail says only "this fast or faster" — a latched-up or
+/// shorted converter reads there whatever the chair does — so it is refused as out of range,
+/// like a NaN, and the supervisor counts it as an invalid gyro. The chair itself never turns
+/// this fast before it has fallen (7 rad/s would tip it 40° in 0.1 s).
+pub const GYRO_RAIL_PLAUSIBLE_RAD_S: f64 =
+    0.99 * crate::sensors::LPR510AL_OUT_RANGE_DEG_S * core::f64::consts::PI / 180.0;
+
+/// The largest accelerometer tilt the loop accepts on a chair with its stand-up mechanism,
+/// rad (45°). Its frame is held between the anti-tip wheels (−15°) and the raised casters
+/// (+9.3°) by the stops themselves (docs/model.md §8.4); the accelerometer adds the chair's
+/// own acceleration, up to about half a g in a hard catch (27°). Beyond 45° the reading is no
+/// tilt this chair can have: an axis at its 1.5 g rail reads 56°, whatever the pitch. A chair
+/// without the stops can lean to its fall angle, so it keeps the whole circle.
+pub const STAND_TILT_PLAUSIBLE_RAD: f64 = core::f64::consts::FRAC_PI_4;
+
 /// [`control_loop`] with the configured controller wrapped by `wrap` (the stand-up ride hands
 /// it to the transition's [`upright_firmware::transition::Handover`]).
 pub fn control_loop_with<C: upright_control::BalanceController<f64>>(
@@ -811,8 +836,16 @@ pub fn control_loop_with<C: upright_control::BalanceController<f64>>(
         base: LoopConfig {
             control_dt_s: dt,
             kalman_every: filter_every,
-            max_rate_rad_s: upright_estimation::MAX_PLAUSIBLE_RATE,
-            max_tilt_rad: upright_estimation::PI,
+            max_rate_rad_s: if chair_sensors {
+                GYRO_RAIL_PLAUSIBLE_RAD_S
+            } else {
+                upright_estimation::MAX_PLAUSIBLE_RATE
+            },
+            max_tilt_rad: if chair_sensors && board.has_stand() {
+                STAND_TILT_PLAUSIBLE_RAD
+            } else {
+                upright_estimation::PI
+            },
             metres_per_count: board.metres_per_count(),
             // Bounds for a simulator, not a chip: no reading of a model is implausible, and
             // the chair's own speeds (pushes, falls) stay far below this.
