@@ -13,8 +13,10 @@
 //! between the step markers), compares the firmware's forces with the host's f64 forces, and
 //! runs the firmware closed-loop against the simulated chair in lock step. `--check` exits
 //! non-zero if an f32 trace is off by more than 1e-3 of its full scale, panic machinery is
-//! reachable from the step, a closed loop fails to balance, or a Cortex-M4F budget is missed
-//! (instructions of the worst type-2 KM step, RAM, flash). `--target` runs one target only;
+//! reachable from the step, a closed loop fails to balance, or a budget is missed: the
+//! Cortex-M4F's (instructions of the worst type-2 KM step, RAM, flash) or the FPU-less chip's
+//! (every controller in software f32 on the Cortex-M3: 30,000 instructions in the worst step,
+//! RAM, flash). `--target` runs one target only;
 //! `--profile` also writes, next to each image, a histogram of the executed PCs inside the
 //! counted steps (`<image>.<numeric>.hist`: `ADDR COUNT`, for `addr2line`).
 
@@ -33,6 +35,11 @@ const F32_TOLERANCE: f64 = 1e-3;
 const BUDGET_INSN_KM_M4F: u64 = 3000;
 const BUDGET_RAM: u64 = 2048;
 const BUDGET_FLASH: u64 = 48 * 1024;
+/// The paper's own chip class, which has no FPU: a dsPIC30F4011 runs 30 MIPS, so 30,000
+/// instructions per 1 ms step, with 48 KB of flash and 2 KB of RAM. Judged on the Cortex-M3
+/// images in software f32 (the FPU-less build); a dsPIC's 16-bit instructions are not the
+/// M3's, so the count is the budget's measure, not a dsPIC cycle count.
+const BUDGET_INSN_NO_FPU: u64 = 30_000;
 const THETA0_DEG: f64 = -5.0;
 const SEED: u64 = 1;
 
@@ -524,6 +531,22 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
             if !cl.balanced {
                 failures.push(format!("{label}: closed loop did not balance"));
             }
+            if b.target == "thumbv7m-none-eabi" && b.numeric == "f32" {
+                if max > BUDGET_INSN_NO_FPU {
+                    budget_misses.push(format!(
+                        "{label}: {max} instructions in the worst step > {BUDGET_INSN_NO_FPU} (the FPU-less chip's 1 ms)"
+                    ));
+                }
+                if ram > BUDGET_RAM {
+                    budget_misses.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
+                }
+                if sizes.flash() > BUDGET_FLASH {
+                    budget_misses.push(format!(
+                        "{label}: flash {} B > {BUDGET_FLASH} B",
+                        sizes.flash()
+                    ));
+                }
+            }
             if b.target == "thumbv7em-none-eabihf" {
                 if v == Variant::Type2Km && max > BUDGET_INSN_KM_M4F {
                     budget_misses.push(format!(
@@ -595,7 +618,9 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
                   "f32_tolerance_applies_to": "max_rel_error",
                   "why": "the force crosses zero and settles near 0 N, where a per-sample relative error divides by ~0 and measures rounding of a near-zero difference, not tracking; the error is therefore judged relative to the trace's full scale (its peak force), and the per-sample figure is reported beside it"},
         "kalman_steps": format!("every {kalman_every}th step (tick % {kalman_every} == 0, the first included) runs the tilt filter; insn_per_step_*_kalman / _other split the counts by that"),
-        "budgets": {"m4f_type2_km_insn_per_step": BUDGET_INSN_KM_M4F, "ram_bytes": BUDGET_RAM, "flash_bytes": BUDGET_FLASH},
+        "budgets": {"m4f_type2_km_insn_per_step": BUDGET_INSN_KM_M4F, "ram_bytes": BUDGET_RAM, "flash_bytes": BUDGET_FLASH,
+                    "no_fpu_insn_per_step": BUDGET_INSN_NO_FPU,
+                    "no_fpu_applies_to": "every controller on thumbv7m-none-eabi in software f32 (the FPU-less build; the paper's dsPIC30F4011: 30 MIPS, 48 KB flash, 2 KB RAM), with the same RAM and flash budgets; the Q16.48 fixed-point images are reported, not judged"},
         "budget_misses": budget_misses,
         "failures": failures,
     });

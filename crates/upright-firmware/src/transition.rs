@@ -372,6 +372,11 @@ pub struct Transition<T> {
     failing: bool,
     /// Time since the fail-forward began, s.
     failing_for: T,
+    /// The pitch rate when it began, if known, rad/s.
+    failing_rate: Option<T>,
+    /// The doublet is over (its time is up, its pull has undone the push's rate, or the
+    /// casters are down): the windings brake.
+    doublet_done: bool,
 }
 
 impl<T: Real> Transition<T> {
@@ -399,6 +404,8 @@ impl<T: Real> Transition<T> {
             last_refusal: None,
             failing: false,
             failing_for: T::ZERO,
+            failing_rate: None,
+            doublet_done: false,
         }
     }
 
@@ -468,6 +475,8 @@ impl<T: Real> Transition<T> {
             // the fall go forward, onto the casters, and not back onto the anti-tip wheels.
             self.failing = true;
             self.failing_for = T::ZERO;
+            self.failing_rate = rate;
+            self.doublet_done = false;
 
             self.authority = T::ZERO;
             self.tipping = false;
@@ -479,6 +488,18 @@ impl<T: Real> Transition<T> {
         }
         if self.failing {
             self.failing_for += self.dt;
+            // The pull ends early once the rate, where it is measured, is back to what it was
+            // (or to still, if the chair was turning back): it must not turn the frame back
+            // (the drive's force at an unknown wheel speed can be larger than asked, with the
+            // encoder lost). On the casters, pushing on is pointless.
+            let pulled_back = self.failing_for > c.fail_forward_s
+                && matches!((rate, self.failing_rate), (Some(r), r0) if r <= r0.unwrap_or(T::ZERO).max(T::ZERO));
+            if pulled_back
+                || inputs.caster_loaded == Some(true)
+                || self.failing_for > c.fail_forward_s + c.fail_forward_s
+            {
+                self.doublet_done = true;
+            }
 
             // The platform holds where it is (its screw is self-locking: moving it now would
             // push on the frame), the casters come down, the pitch is what it is.
@@ -826,11 +847,11 @@ impl<T: Real> Transition<T> {
             // After the push the stopped step's duty 0 stands: the windings brake the wheels,
             // which slows the fall (a duty "for 0 N" would match the back-EMF and let them
             // roll free).
-            fail_forward_n: match self.failing {
-                true if self.failing_for <= c.fail_forward_s => Some(-c.fail_forward_force_n),
-                true if self.failing_for <= c.fail_forward_s + c.fail_forward_s => {
-                    Some(c.fail_forward_force_n)
+            fail_forward_n: match (self.failing, self.doublet_done) {
+                (true, false) if self.failing_for <= c.fail_forward_s => {
+                    Some(-c.fail_forward_force_n)
                 }
+                (true, false) => Some(c.fail_forward_force_n),
                 _ => None,
             },
         }

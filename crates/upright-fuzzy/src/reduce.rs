@@ -7,10 +7,11 @@
 //!
 //! Methods, with the literature they follow:
 //! - [`karnik_mendel_left`]/[`karnik_mendel_right`]: the exact centroid ends y_l, y_r
-//!   (Karnik & Mendel 2001), found by a scan over every switch point that compares candidate
-//!   fractions by cross-multiplication, so the loop has no division and no branch. KM's
-//!   iteration stops at the same switch point; [`karnik_mendel_iterative_left`] is the classic
-//!   iteration, kept as a second method for tests and comparison.
+//!   (Karnik & Mendel 2001), found by a walk over the switch points that stops at the first
+//!   candidate that does not improve, deciding each step by a product and a comparison (the
+//!   switch-point condition) and dividing once. KM's iteration stops at the same switch
+//!   point; [`karnik_mendel_iterative_left`] is the classic iteration, kept as a second method
+//!   for tests and comparison.
 //! - [`enhanced_karnik_mendel_left`]/[`enhanced_karnik_mendel_right`]: EKM (Wu & Mendel 2009) — better
 //!   initialisation and incremental sums; exact, like KM.
 //! - [`nie_tan`]: y = Σ(f̲+f̄)y / Σ(f̲+f̄) (Nie & Tan 2008), closed form, not exact.
@@ -42,38 +43,38 @@ use upright_num::Real;
 #[inline]
 pub fn karnik_mendel_left<T: Real>(lower: &[T], upper: &[T], y: &[T]) -> Option<T> {
     let s = FiringSums::of(lower, upper, y)?;
-    // Candidates L = -1 … N-2 are visited by the scan; "all upper" (L = N-1) starts as best
-    // because it is the one candidate sure to have a positive denominator.
-    Some(left_scan(
-        lower, upper, y, s.num_l, s.den_l, s.num_u, s.den_u,
-    ))
+    Some(left_scan(lower, upper, y, s.num_l, s.den_l))
 }
 
-/// Σf̲y, Σf̲, Σf̄y, Σf̄: the "all lower" and "all upper" candidates every scan starts from.
+/// Whether the sums and walks skip a rule or level whose upper grade is 0 (it adds exactly
+/// nothing, and its switch changes no candidate): on a chip without a floating-point unit
+/// (bare metal, not the hard-float ABI), where every addition and product is a library call of
+/// some 70 instructions and a comparison with 0 far less, the test pays for itself (the
+/// paper's grids fire 3 to 5 of their 9 levels); with an FPU the additions are cheaper than
+/// the branches (measured on the Cortex-M4F: 2,881 instructions without the test, 3,292 with).
+const SKIP_ZERO_GRADES: bool = cfg!(all(target_os = "none", not(target_abi = "eabihf")));
+
+/// Σf̲y and Σf̲: the "all lower" candidate every walk starts from (the walks reach "all upper"
+/// by their own sums, so Σf̄y is never needed).
 struct FiringSums<T> {
     num_l: T,
     den_l: T,
-    num_u: T,
-    den_u: T,
 }
 
 impl<T: Real> FiringSums<T> {
     /// `None` when no rule fires.
     #[inline(always)]
     fn of(lower: &[T], upper: &[T], y: &[T]) -> Option<Self> {
-        let (mut num_l, mut den_l, mut num_u, mut den_u) = (T::ZERO, T::ZERO, T::ZERO, T::ZERO);
+        let (mut num_l, mut den_l, mut den_u) = (T::ZERO, T::ZERO, T::ZERO);
         for ((&fl, &fu), &yi) in lower.iter().zip(upper).zip(y) {
-            num_u += fu * yi;
+            if SKIP_ZERO_GRADES && fu == T::ZERO {
+                continue;
+            }
             den_u += fu;
             num_l += fl * yi;
             den_l += fl;
         }
-        (den_u > T::ZERO).then_some(FiringSums {
-            num_l,
-            den_l,
-            num_u,
-            den_u,
-        })
+        (den_u > T::ZERO).then_some(FiringSums { num_l, den_l })
     }
 }
 
@@ -82,57 +83,56 @@ impl<T: Real> FiringSums<T> {
 #[inline]
 pub fn karnik_mendel_right<T: Real>(lower: &[T], upper: &[T], y: &[T]) -> Option<T> {
     let s = FiringSums::of(lower, upper, y)?;
-    Some(right_scan(
-        lower, upper, y, s.num_l, s.den_l, s.num_u, s.den_u,
-    ))
+    Some(right_scan(lower, upper, y, s.num_l, s.den_l))
 }
 
-/// Scans the right-end candidates from "all lower", switching rules to their upper grade from
-/// the right end. Denominators only ever grow from Σf̲ by non-negative terms, so a candidate
-/// with no weight is exactly 0/0 = NaN, which `max` ignores, and tiny weights keep their
-/// relative precision — unlike subtracting from Σf̄, which leaves rounding noise where the true
-/// denominator is 0. Each candidate costs one division, but the divisions are independent and
-/// pipeline, and `max`/`min` compile to single branch-free instructions; a compare-and-select
-/// formulation without divisions measured slower because the selects became branches.
+/// Walks the right-end candidates from "all lower", switching rules to their upper grade from
+/// the right end, and stops at the first that does not improve. The candidate after switching
+/// rule i is a weighted mean of the present one and yᵢ (weight f̄ᵢ − f̲ᵢ ≥ 0), so it is larger
+/// exactly when yᵢ exceeds the present candidate — `yᵢ·den > num`, a product and a comparison,
+/// no division — and once some yᵢ does not, no later one (smaller, `y` ascending) can (this
+/// is Karnik & Mendel's switch-point condition y_R ≤ y_r ≤ y_{R+1}). So the maximum is the
+/// first candidate the walk stops at, found with one division in all. A candidate with no
+/// weight yet (den = 0, every lower grade 0 so far) is no candidate: the walk goes on. On a
+/// chip without a floating-point unit this is what makes the exact reducer affordable (a
+/// software division costs several multiplications); on a host it is as fast as the scan of
+/// divisions it replaces, which pipelined well but did every one.
 #[inline(always)]
-fn right_scan<T: Real>(
-    lower: &[T],
-    upper: &[T],
-    y: &[T],
-    mut num: T,
-    mut den: T,
-    num_u: T,
-    den_u: T,
-) -> T {
-    let mut best = num_u / den_u;
+fn right_scan<T: Real>(lower: &[T], upper: &[T], y: &[T], mut num: T, mut den: T) -> T {
     for ((&fl, &fu), &yi) in lower.iter().zip(upper).zip(y).rev() {
-        best = best.max(num / den);
+        // Not firing: switching it changes no candidate, and stopping before it or before the
+        // next firing one gives the same (the walk's stop test holds on for larger y).
+        if SKIP_ZERO_GRADES && fu == T::ZERO {
+            continue;
+        }
+        if den > T::ZERO && yi * den <= num {
+            return num / den;
+        }
         let d = fu - fl;
         num += d * yi;
         den += d;
     }
-    best
+    // Every rule switched: "all upper", whose denominator is positive (Σf̄ > 0, checked by
+    // the caller; the walk's sum of Σf̲ and the differences is Σf̄ to its rounding).
+    num / den
 }
 
-/// Left-end scan from "all lower", switching rules to their upper grade from the left end.
+/// Left-end walk from "all lower", switching rules to their upper grade from the left end,
+/// stopping at the first candidate that does not decrease (`yᵢ·den ≥ num`; [`right_scan`]).
 #[inline(always)]
-fn left_scan<T: Real>(
-    lower: &[T],
-    upper: &[T],
-    y: &[T],
-    mut num: T,
-    mut den: T,
-    num_u: T,
-    den_u: T,
-) -> T {
-    let mut best = num_u / den_u;
+fn left_scan<T: Real>(lower: &[T], upper: &[T], y: &[T], mut num: T, mut den: T) -> T {
     for ((&fl, &fu), &yi) in lower.iter().zip(upper).zip(y) {
-        best = best.min(num / den);
+        if SKIP_ZERO_GRADES && fu == T::ZERO {
+            continue;
+        }
+        if den > T::ZERO && yi * den >= num {
+            return num / den;
+        }
         let d = fu - fl;
         num += d * yi;
         den += d;
     }
-    best
+    num / den
 }
 
 /// Both ends, for consequents sorted ascending `y` shared by both ends (crisp consequents);
@@ -141,8 +141,8 @@ fn left_scan<T: Real>(
 pub fn karnik_mendel<T: Real>(lower: &[T], upper: &[T], y: &[T]) -> Option<Interval<T>> {
     let s = FiringSums::of(lower, upper, y)?;
     Some(Interval::new(
-        left_scan(lower, upper, y, s.num_l, s.den_l, s.num_u, s.den_u),
-        right_scan(lower, upper, y, s.num_l, s.den_l, s.num_u, s.den_u),
+        left_scan(lower, upper, y, s.num_l, s.den_l),
+        right_scan(lower, upper, y, s.num_l, s.den_l),
     ))
 }
 
@@ -454,7 +454,7 @@ pub fn enhanced_iasc_left<T: Real>(lower: &[T], upper: &[T], y: &[T]) -> Option<
         }
     }
     // Every rule switched: "all upper", whose denominator Σf̄ is positive.
-    Some(s.num_u / s.den_u)
+    Some(a / b)
 }
 
 /// Enhanced IASC (Wu & Nie 2011) for y_r; `y` sorted ascending.
@@ -481,7 +481,7 @@ pub fn enhanced_iasc_right<T: Real>(lower: &[T], upper: &[T], y: &[T]) -> Option
             None => break,
         }
     }
-    Some(s.num_u / s.den_u)
+    Some(a / b)
 }
 
 /// The exact type reducers: every one gives the interval `[y_l, y_r]` of the definitions of
