@@ -186,3 +186,133 @@ fn a_controller_not_rated_for_the_ride_is_refused_before_anything_moves() {
         "the platform moved"
     );
 }
+
+#[test]
+fn the_firmware_s_calibrated_transition_is_the_one_the_simulator_derives() {
+    let sim =
+        upright_sim::ride::transition_config(&Config::default(), ControllerKind::Upright).unwrap();
+    let fw = upright_firmware::calibrated::ride_transition_config::<f64>();
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(1.0);
+    let pairs = [
+        (sim.platform_travel_m.0, fw.platform_travel_m.0),
+        (sim.platform_travel_m.1, fw.platform_travel_m.1),
+        (sim.seated_platform_m, fw.seated_platform_m),
+        (sim.platform_speed_m_s, fw.platform_speed_m_s),
+        (sim.platform_accel_m_s2, fw.platform_accel_m_s2),
+        (
+            sim.landed_platform_accel_m_s2,
+            fw.landed_platform_accel_m_s2,
+        ),
+        (sim.landed_hold_limit_n, fw.landed_hold_limit_n),
+        (
+            sim.platform_no_load_speed_m_s,
+            fw.platform_no_load_speed_m_s,
+        ),
+        (sim.platform_gain_per_m, fw.platform_gain_per_m),
+        (sim.platform_lag_limit_m, fw.platform_lag_limit_m),
+        (sim.four_wheel_pitch_rad, fw.four_wheel_pitch_rad),
+        (sim.four_wheel_tolerance_rad, fw.four_wheel_tolerance_rad),
+        (sim.caster_clearance_rad, fw.caster_clearance_rad),
+        (sim.still_rate_rad_s, fw.still_rate_rad_s),
+        (sim.handover_s, fw.handover_s),
+        (sim.landing_rate_rad_s, fw.landing_rate_rad_s),
+        (sim.landing_overshoot_rad, fw.landing_overshoot_rad),
+        (sim.landing_margin_rad, fw.landing_margin_rad),
+        (sim.tip_release_rad, fw.tip_release_rad),
+        (sim.rest_tolerance_rad, fw.rest_tolerance_rad),
+        (sim.rest_time_s, fw.rest_time_s),
+        (sim.caster_timeout_s, fw.caster_timeout_s),
+        (sim.switch_debounce_s, fw.switch_debounce_s),
+        (sim.touchdown_release_s, fw.touchdown_release_s),
+        (sim.hand_back_travel_m, fw.hand_back_travel_m),
+        (sim.hold_gains.0, fw.hold_gains.0),
+        (sim.hold_gains.1, fw.hold_gains.1),
+        (sim.balance.platform_kg, fw.balance.platform_kg),
+        (
+            sim.balance.empty_vertical_moment_kg_m,
+            fw.balance.empty_vertical_moment_kg_m,
+        ),
+        (
+            sim.balance.empty_forward_moment_kg_m,
+            fw.balance.empty_forward_moment_kg_m,
+        ),
+        (sim.balance.user_cog_m.0, fw.balance.user_cog_m.0),
+        (sim.balance.user_cog_m.1, fw.balance.user_cog_m.1),
+        (
+            sim.balance.switch_moment_kg_m,
+            fw.balance.switch_moment_kg_m,
+        ),
+        (sim.max_user_kg, fw.max_user_kg),
+        (sim.fail_forward_force_n, fw.fail_forward_force_n),
+        (sim.fail_forward_s, fw.fail_forward_s),
+    ];
+    for (i, (a, b)) in pairs.iter().enumerate() {
+        assert!(close(*a, *b), "field {i}: simulator {a}, firmware {b}");
+    }
+}
+
+/// A ride with `fault` (`NAME:ONSET_S`), with the supervisor or without.
+fn faulted_ride(payload_kg: f64, fault: &str, supervised: bool) -> upright_sim::ride::RideReport {
+    let mut config = Config::default();
+    config.supervisor.enabled = supervised;
+    let s = upright_sim::ride::ride_scenario(ControllerKind::Upright, SensorKind::Chair, 1);
+    let chair = ChairScenario {
+        payload_kg: Some(payload_kg),
+        floor: Some(upright_plant::FloorPreset::Cement),
+        faults: vec![fault.parse().unwrap()],
+        ..ChairScenario::default()
+    };
+    let script = RideScenario {
+        settle_s: 1.0,
+        balance_s: 8.0,
+        timeout_s: 68.0,
+    };
+    run_ride(&config, &s, &chair, &script).unwrap()
+}
+
+#[test]
+fn a_chair_that_loses_its_gyro_on_two_wheels_fails_forward_onto_its_casters_gently() {
+    // The gyro lost (NaN, or pinned at its rail) during the lift-off, while balancing and
+    // during the landing, for every ISO payload: the supervisor stops the drive and the
+    // transition makes the fall go forward. Each case must end on the casters, below the
+    // touchdown limit, without touching the anti-tip wheels — where the bare chair falls
+    // whichever way it happened to be leaning.
+    let mut bare_falls = 0;
+    for payload in [0.0, 25.0, 50.0, 75.0, 100.0] {
+        let clean = ride(payload, upright_plant::FloorPreset::Cement, 8.0);
+        let window = |p: Phase| {
+            clean
+                .phases
+                .iter()
+                .find(|x| x.phase == p)
+                .map(|x| (x.start_s, x.end_s))
+                .unwrap()
+        };
+        let (l0, l1) = window(Phase::LiftOff);
+        let (b0, _) = window(Phase::Balancing);
+        let (d0, _) = window(Phase::Landing);
+        for onset in [0.5 * (l0 + l1), b0 + 2.0, d0 + 1.0] {
+            for kind in ["gyro-nan", "gyro-saturated"] {
+                let fault = format!("{kind}:{onset}");
+                let bare = faulted_ride(payload, &fault, false);
+                bare_falls += usize::from(bare.outcome == RideOutcome::Fell);
+                let r = faulted_ride(payload, &fault, true);
+                let case = format!("{kind} at {onset:.2} s, {payload} kg");
+                assert_ne!(r.outcome, RideOutcome::Fell, "{case}");
+                assert!(!r.anti_tip_touched, "{case}");
+                assert_eq!(r.worst_mode.name(), "stop", "{case}");
+                let speeds = [r.touchdown_m_s, r.unplanned_touchdown.map(|(_, v)| v)];
+                assert!(
+                    speeds.iter().any(Option::is_some),
+                    "{case}: never came down"
+                );
+                for v in speeds.into_iter().flatten() {
+                    assert!(v <= MAX_TOUCHDOWN_M_S, "{case}: touched down at {v:.3} m/s");
+                }
+                assert_eq!(r.nonfinite_commands, 0, "{case}");
+            }
+        }
+    }
+    // What the supervisor buys: without it the same faults drop the chair.
+    assert!(bare_falls >= 10, "only {bare_falls} of 30 bare rides fell");
+}
