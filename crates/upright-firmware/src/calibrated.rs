@@ -361,6 +361,56 @@ pub fn cast_design<T: Real>(d: &PaperDesign<f64>) -> PaperDesign<T> {
     }
 }
 
+/// The stand-up transition of the chair with the improved design balancing it, in the working
+/// precision: what the simulator derives from its stand-up mechanism's model
+/// (`upright_sim::ride::transition_config`, where each value's reasoning is written; a test
+/// there keeps the two equal), as constants a chip keeps in flash. The geometry: casters
+/// touching at a frame pitch of 2.5°; the empty chair's moments about the axle `A` = 14.56 kg m
+/// (the paper's `m2 l2`) and `B0` = 0 (its centre of gravity over the axle with the platform at
+/// 0); the 15.5 kg platform; the seated user's centre of gravity 0.668 m up the frame's axis
+/// (ISO 7176-11's 75 kg dummy); the load switch's 20 N at the casters' 0.5 m lever, over g.
+pub fn ride_transition_config<T: Real>() -> crate::transition::TransitionConfig<T> {
+    let c = T::from_f64;
+    let deg = |d: f64| c(d.to_radians());
+    crate::transition::TransitionConfig {
+        platform_travel_m: (c(-0.25), c(0.20)),
+        seated_platform_m: c(0.18),
+        platform_speed_m_s: c(0.05),
+        platform_accel_m_s2: c(0.05),
+        landed_platform_accel_m_s2: c(0.005),
+        landed_hold_limit_n: c(2.0),
+        platform_no_load_speed_m_s: c(0.125),
+        platform_gain_per_m: c(100.0),
+        platform_lag_limit_m: c(0.03),
+        four_wheel_pitch_rad: deg(2.5),
+        four_wheel_tolerance_rad: deg(1.5),
+        caster_clearance_rad: deg(0.5),
+        still_rate_rad_s: deg(3.0),
+        handover_s: c(0.5),
+        landing_rate_rad_s: deg(2.0),
+        landing_overshoot_rad: deg(1.0),
+        landing_margin_rad: deg(1.0),
+        tip_release_rad: deg(0.2),
+        rest_tolerance_rad: deg(0.3),
+        rest_time_s: c(0.3),
+        caster_timeout_s: c(6.0),
+        switch_debounce_s: c(0.05),
+        touchdown_release_s: c(0.1),
+        hand_back_travel_m: c(0.1),
+        hold_gains: (c(2000.0), c(1500.0)),
+        balance: crate::transition::BalanceModel {
+            platform_kg: c(15.5),
+            empty_vertical_moment_kg_m: c(14.56084),
+            empty_forward_moment_kg_m: T::ZERO,
+            user_cog_m: (T::ZERO, c(0.45 + 0.24 * 0.908_560_296_416_069_8)),
+            switch_moment_kg_m: c(20.0 * 0.5 / GRAVITY_M_S2),
+        },
+        max_user_kg: c(150.0),
+        fail_forward_force_n: c(150.0),
+        fail_forward_s: c(0.06),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -511,55 +561,5 @@ mod tests {
         let drive = design_drive_params();
         let s = supervisor_config();
         assert!(s.bus_cutoff_v > drive.min_bus_v && s.bus_warning_v < drive.nominal_bus_v);
-    }
-}
-
-/// The stand-up transition of the chair with the improved design balancing it, in the working
-/// precision: what the simulator derives from its stand-up mechanism's model
-/// (`upright_sim::ride::transition_config`, where each value's reasoning is written; a test
-/// there keeps the two equal), as constants a chip keeps in flash. The geometry: casters
-/// touching at a frame pitch of 2.5°; the empty chair's moments about the axle `A` = 14.56 kg m
-/// (the paper's `m2 l2`) and `B0` = 0 (its centre of gravity over the axle with the platform at
-/// 0); the 15.5 kg platform; the seated user's centre of gravity 0.668 m up the frame's axis
-/// (ISO 7176-11's 75 kg dummy); the load switch's 20 N at the casters' 0.5 m lever, over g.
-pub fn ride_transition_config<T: Real>() -> crate::transition::TransitionConfig<T> {
-    let c = T::from_f64;
-    let deg = |d: f64| c(d.to_radians());
-    crate::transition::TransitionConfig {
-        platform_travel_m: (c(-0.25), c(0.20)),
-        seated_platform_m: c(0.18),
-        platform_speed_m_s: c(0.05),
-        platform_accel_m_s2: c(0.05),
-        landed_platform_accel_m_s2: c(0.005),
-        landed_hold_limit_n: c(2.0),
-        platform_no_load_speed_m_s: c(0.125),
-        platform_gain_per_m: c(100.0),
-        platform_lag_limit_m: c(0.03),
-        four_wheel_pitch_rad: deg(2.5),
-        four_wheel_tolerance_rad: deg(1.5),
-        caster_clearance_rad: deg(0.5),
-        still_rate_rad_s: deg(3.0),
-        handover_s: c(0.5),
-        landing_rate_rad_s: deg(2.0),
-        landing_overshoot_rad: deg(1.0),
-        landing_margin_rad: deg(1.0),
-        tip_release_rad: deg(0.2),
-        rest_tolerance_rad: deg(0.3),
-        rest_time_s: c(0.3),
-        caster_timeout_s: c(6.0),
-        switch_debounce_s: c(0.05),
-        touchdown_release_s: c(0.1),
-        hand_back_travel_m: c(0.1),
-        hold_gains: (c(2000.0), c(1500.0)),
-        balance: crate::transition::BalanceModel {
-            platform_kg: c(15.5),
-            empty_vertical_moment_kg_m: c(14.56084),
-            empty_forward_moment_kg_m: T::ZERO,
-            user_cog_m: (T::ZERO, c(0.45 + 0.24 * 0.908_560_296_416_069_8)),
-            switch_moment_kg_m: c(20.0 * 0.5 / GRAVITY_M_S2),
-        },
-        max_user_kg: c(150.0),
-        fail_forward_force_n: c(150.0),
-        fail_forward_s: c(0.06),
     }
 }
