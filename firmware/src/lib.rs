@@ -16,6 +16,14 @@
 //! `force_n: f32`, `theta_hat_rad: f32`, `u_theta_n: f32`, `duty: i16`, `fault: u8`
 //! (`Fault::code`), `kalman: u8` (0 = did not run, 1 ok, 2 accel rejected, 3 gyro rejected,
 //! 4 both), `supervisor: u8` (`Mode::code`: the safety supervisor's mode and reason).
+//!
+//! The ride image (`pil-ride`: the improved design under the stand-up transition,
+//! `upright_firmware::ride::RideLoop`) reads [`RIDE_INPUT_LEN`] bytes: the record above, then
+//! `platform_m: f32` and `stand: u32` (bit 0 platform not read, bit 1 casters loaded, bit 2
+//! load switch not read, bit 3 casters at their lowered end, bit 4 at their raised end, bits
+//! 8–9 the user's request: 1 stand up, 2 sit down); it writes [`RIDE_OUTPUT_LEN`] bytes: the
+//! command above, then `platform_duty: f32`, `caster: u8` (0 hold, 1 raise, 2 lower) and
+//! `phase: u8` (0 four wheels, 1 shifting back, 2 lift-off, 3 balancing, 4 landing).
 #![no_std]
 
 use core::arch::asm;
@@ -24,6 +32,8 @@ use cortex_m_semihosting::{debug, nr, syscall};
 use upright_control::{BalanceController, UprightController};
 use upright_estimation::{CompensatedTilt, SensorStatus};
 use upright_firmware::calibrated;
+use upright_firmware::ride::{RideLoop, RideStep, StandReadings};
+use upright_firmware::transition::{CasterCommand, Handover, Phase, RideRequest};
 use upright_firmware::{
     ControlLoop, DesignLoop, EncoderReading, Fault, Reading, Readings, SafetySupervisor, StepOutput,
 };
@@ -53,6 +63,10 @@ pub type R = upright_num::Fixed64;
 pub const INPUT_LEN: usize = 32;
 /// Bytes per command record.
 pub const OUTPUT_LEN: usize = 17;
+/// Bytes per sensor record of the ride image.
+pub const RIDE_INPUT_LEN: usize = 40;
+/// Bytes per command record of the ride image.
+pub const RIDE_OUTPUT_LEN: usize = 23;
 
 /// Written by the markers so their bodies differ and have an effect.
 static mut MARK: u32 = 0;
@@ -183,7 +197,7 @@ impl Host {
 }
 
 #[inline(always)]
-fn word(b: &[u8; INPUT_LEN], i: usize) -> [u8; 4] {
+fn word(b: &[u8], i: usize) -> [u8; 4] {
     let mut w = [0u8; 4];
     for (k, o) in w.iter_mut().enumerate() {
         *o = b.get(i + k).copied().unwrap_or(0);
@@ -252,6 +266,76 @@ pub fn encode(o: &StepOutput<R>) -> [u8; OUTPUT_LEN] {
     ]
 }
 
+/// One sensor record of the ride image: the balance loop's readings, the stand-up mechanism's,
+/// the user's request.
+#[derive(Clone, Copy, Debug)]
+pub struct RideRecord {
+    /// The balance loop's readings.
+    pub readings: Readings,
+    /// The mechanism's.
+    pub stand: StandReadings,
+    /// The user's request.
+    pub request: RideRequest,
+}
+
+/// Decodes one ride record.
+pub fn decode_ride(b: &[u8; RIDE_INPUT_LEN]) -> RideRecord {
+    let mut base = [0u8; INPUT_LEN];
+    for (o, i) in base.iter_mut().zip(b.iter()) {
+        *o = *i;
+    }
+    let platform = f32::from_le_bytes(word(b, 32));
+    let flags = u32::from_le_bytes(word(b, 36));
+    RideRecord {
+        readings: decode(&base),
+        stand: StandReadings {
+            platform_m: (flags & 1 == 0).then_some(platform),
+            caster_loaded: (flags & 0b100 == 0).then_some(flags & 0b10 != 0),
+            caster_ends: (flags & 0b1000 != 0, flags & 0b1_0000 != 0),
+        },
+        request: match (flags >> 8) & 0b11 {
+            1 => RideRequest::StandUp,
+            2 => RideRequest::SitDown,
+            _ => RideRequest::None,
+        },
+    }
+}
+
+/// Encodes one ride command record.
+pub fn encode_ride(o: &RideStep<R>) -> [u8; RIDE_OUTPUT_LEN] {
+    use upright_num::Real;
+    let mut b = [0u8; RIDE_OUTPUT_LEN];
+    for (d, s) in b.iter_mut().zip(encode(&o.step).iter()) {
+        *d = *s;
+    }
+    for (d, s) in b
+        .iter_mut()
+        .skip(OUTPUT_LEN)
+        .zip(o.ride.platform_duty.to_f32().to_le_bytes())
+    {
+        *d = s;
+    }
+    let caster = match o.ride.caster {
+        CasterCommand::Hold => 0,
+        CasterCommand::Raise => 1,
+        CasterCommand::Lower => 2,
+    };
+    let phase = match o.ride.phase {
+        Phase::FourWheel => 0,
+        Phase::ShiftingBack => 1,
+        Phase::LiftOff => 2,
+        Phase::Balancing => 3,
+        Phase::Landing => 4,
+    };
+    if let Some(x) = b.get_mut(OUTPUT_LEN + 4) {
+        *x = caster;
+    }
+    if let Some(x) = b.get_mut(OUTPUT_LEN + 5) {
+        *x = phase;
+    }
+    b
+}
+
 /// Writes a decimal number.
 fn write_usize(host: &mut Host, label: &[u8], mut v: usize) {
     let mut digits = [0u8; 20];
@@ -310,8 +394,32 @@ pub fn upright_loop() -> Option<UprightLoop> {
     .map(|l| l.with_drive(drive))
 }
 
-/// The step as the binary instantiates it (an out-of-line `upright_control_step`).
-pub type StepFn<L> = fn(&mut L, &Readings) -> StepOutput<R>;
+/// The ride: the improved design's loop, its controller handed over to and from the wheel
+/// hold by the stand-up transition, under the safety supervisor.
+pub type UprightRideLoop =
+    RideLoop<R, CompensatedTilt<R>, UprightController<R>, SafetySupervisor<R>>;
+
+/// The ride loop with the calibrated transition (`calibrated::ride_transition_config`).
+pub fn ride_loop() -> Option<UprightRideLoop> {
+    let config = calibrated::design_loop_config();
+    let drive = upright_firmware::DriveModel::new(&calibrated::design_drive_params()).ok()?;
+    let transition = calibrated::ride_transition_config::<R>();
+    let controller = Handover::new(calibrated::upright_controller::<R>(), transition.hold_gains);
+    let balance = DesignLoop::new(
+        &config,
+        calibrated::upright_filter::<R>().ok()?,
+        controller,
+        supervisor()?,
+    )
+    .ok()?
+    .with_drive(drive);
+    let dt = <R as upright_num::Real>::from_f64(config.base.control_dt_s);
+    Some(RideLoop::new(balance, transition, dt))
+}
+
+/// The step as the binary instantiates it (an out-of-line `upright_control_step`), on a
+/// decoded record `I`, returning `O`.
+pub type StepFn<L, I, O> = fn(&mut L, &I) -> O;
 
 /// The state the SysTick handler owns.
 pub struct Pil<L> {
@@ -358,9 +466,15 @@ impl<L> Pil<L> {
         }
     }
 
-    /// One SysTick: read, `step` (between the markers), write; at end of input, report and exit.
-    pub fn tick(&mut self, step: StepFn<L>) {
-        let mut rec = [0u8; INPUT_LEN];
+    /// One SysTick: read a record of `N` bytes, `decode` it, `step` (between the markers),
+    /// `encode` and write the `M` bytes; at end of input, report and exit.
+    pub fn tick<I, O, const N: usize, const M: usize>(
+        &mut self,
+        decode: fn(&[u8; N]) -> I,
+        step: StepFn<L, I, O>,
+        encode: fn(&O) -> [u8; M],
+    ) {
+        let mut rec = [0u8; N];
         if !self.host.read_exact(&mut rec) {
             write_usize(&mut self.host, b"steps=", self.steps);
             write_usize(&mut self.host, b"init_stack_bytes=", self.init_stack);
@@ -368,9 +482,9 @@ impl<L> Pil<L> {
             debug::exit(debug::EXIT_SUCCESS);
             halt()
         }
-        let readings = decode(&rec);
+        let input = decode(&rec);
         upright_step_begin();
-        let out = step(&mut self.control, &readings);
+        let out = step(&mut self.control, &input);
         upright_step_end();
         self.host.out(&encode(&out));
         self.steps += 1;
@@ -390,10 +504,23 @@ pub const fn reload_for_1khz(core_hz: u32) -> u32 {
 }
 
 /// Expands the firmware's entry point and 1 kHz SysTick handler for one loop:
-/// `pil_firmware!(LoopType, || -> Option<LoopType> { build })`.
+/// `pil_firmware!(LoopType, || -> Option<LoopType> { build })` for a balance loop on the
+/// balance records; `pil_firmware!(LoopType, build, Input, Output, decode, step, encode)` for
+/// another record format (the ride's).
 #[macro_export]
 macro_rules! pil_firmware {
     ($loop:ty, $build:expr) => {
+        $crate::pil_firmware!(
+            $loop,
+            $build,
+            $crate::upright_firmware::Readings,
+            $crate::upright_firmware::StepOutput<$crate::R>,
+            $crate::decode,
+            |c: &mut $loop, r: &$crate::upright_firmware::Readings| c.step(r),
+            $crate::encode
+        );
+    };
+    ($loop:ty, $build:expr, $input:ty, $output:ty, $decode:path, $step:expr, $encode:path) => {
         use panic_halt as _;
         use $crate::cortex_m_rt::{entry, exception};
 
@@ -417,11 +544,9 @@ macro_rules! pil_firmware {
         /// (`cargo xtask pil` checks that no panic machinery is reachable from it).
         #[no_mangle]
         #[inline(never)]
-        pub fn upright_control_step(
-            control: &mut $loop,
-            readings: &$crate::upright_firmware::Readings,
-        ) -> $crate::upright_firmware::StepOutput<$crate::R> {
-            control.step(readings)
+        pub fn upright_control_step(control: &mut $loop, input: &$input) -> $output {
+            let step: fn(&mut $loop, &$input) -> $output = $step;
+            step(control, input)
         }
 
         #[exception]
@@ -435,7 +560,7 @@ macro_rules! pil_firmware {
                 }
             }
             if let Some(state) = STATE.as_mut() {
-                state.tick(upright_control_step);
+                state.tick($decode, upright_control_step, $encode);
             }
         }
     };

@@ -41,6 +41,15 @@ const BUDGET_FLASH: u64 = 48 * 1024;
 /// M3's, so the count is the budget's measure, not a dsPIC cycle count.
 const BUDGET_INSN_NO_FPU: u64 = 30_000;
 const THETA0_DEG: f64 = -5.0;
+/// The PIL ride: how long it balances before it sits down, and its longest flight, s.
+const RIDE_BALANCE_S: f64 = 2.0;
+const RIDE_MAX_S: f64 = 40.0;
+/// Periods in which the f32 ride may decide a threshold (a phase, the casters' command) apart
+/// from the f64 host's, and how long after one the force is not compared (periods): rounding
+/// moves a crossing by a period, and the hand-over's 0.5 s authority ramp (or the hold) then
+/// runs a period apart.
+const RIDE_DECISION_SLACK: usize = 10;
+const RIDE_DECISION_SETTLE: usize = 600;
 const SEED: u64 = 1;
 
 struct Build {
@@ -208,8 +217,8 @@ fn qemu(b: &Build, elf: &Path) -> Cmd {
     c
 }
 
-struct Replay {
-    commands: Vec<Command>,
+struct Replay<C = Command> {
+    commands: Vec<C>,
     counts: Vec<u64>,
     step_stack: u64,
     init_stack: u64,
@@ -228,6 +237,29 @@ fn replay(
     trace: &[Record],
     profile: bool,
 ) -> Result<Replay, String> {
+    let bytes: Vec<u8> = trace.iter().flat_map(|r| r.encode()).collect();
+    replay_bytes(
+        b,
+        elf,
+        plugin,
+        bytes,
+        trace.len(),
+        profile,
+        Command::decode_all,
+    )
+}
+
+/// Replays `records` records (`bytes`, in the image's wire format) through the image under
+/// QEMU with the instruction-counting plugin; `decode` splits the output into commands.
+fn replay_bytes<C>(
+    b: &Build,
+    elf: &Path,
+    plugin: &Path,
+    bytes: Vec<u8>,
+    records: usize,
+    profile: bool,
+    decode: fn(&[u8]) -> Result<Vec<C>, String>,
+) -> Result<Replay<C>, String> {
     let image = std::fs::read(elf).map_err(|e| format!("{}: {e}", elf.display()))?;
     let begin = elf::symbol(&image, "upright_step_begin")?;
     let end = elf::symbol(&image, "upright_step_end")?;
@@ -252,7 +284,6 @@ fn replay(
             format!("cannot start qemu-system-arm (apt-get install qemu-system-arm): {e}")
         })?;
     let mut stdin = child.stdin.take().ok_or("no stdin")?;
-    let bytes: Vec<u8> = trace.iter().flat_map(|r| r.encode()).collect();
     let writer = std::thread::spawn(move || stdin.write_all(&bytes));
     let mut out = Vec::new();
     child
@@ -276,18 +307,17 @@ fn replay(
             elf.display()
         ));
     }
-    let commands = Command::decode_all(&out)?;
+    let commands = decode(&out)?;
     let counts_text = std::fs::read_to_string(&counts_path)
         .map_err(|e| format!("{}: {e}", counts_path.display()))?;
     let counts: Vec<u64> = counts_text
         .lines()
         .map(|l| l.parse().map_err(|_| format!("bad count line `{l}`")))
         .collect::<Result<_, String>>()?;
-    if counts.len() != trace.len() {
+    if counts.len() != records {
         return Err(format!(
-            "the plugin counted {} steps for {} records",
+            "the plugin counted {} steps for {records} records",
             counts.len(),
-            trace.len()
         ));
     }
     Ok(Replay {
@@ -608,8 +638,191 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
             }
         }
     }
+    // The whole ride: stand up, balance, sit down, through the transition and the supervisor.
+    let (ride_trace, ride_flown) = trace::ride_flight(RIDE_BALANCE_S, RIDE_MAX_S, SEED)?;
+    let ride_ref = trace::ride_reference(&ride_trace)?;
+    if ride_ref != ride_flown {
+        failures.push("ride: the host loop on the decoded records differs from its flight".into());
+    }
+    let mut ride_entries = Vec::new();
+    for (&b, dir) in builds.iter().zip(&dirs) {
+        let elf_path = dir.join("pil-ride");
+        let image = std::fs::read(&elf_path).map_err(|e| format!("{}: {e}", elf_path.display()))?;
+        let sizes = elf::sizes(&image)?;
+        let reach = elf::reach_from(&image, "upright_control_step")?;
+        let bytes: Vec<u8> = ride_trace.iter().flat_map(|r| r.encode()).collect();
+        let rp = replay_bytes(
+            b,
+            &elf_path,
+            &plugin,
+            bytes,
+            ride_trace.len(),
+            o.profile,
+            trace::RideCommandRecord::decode_all,
+        )?;
+        // A decision on a threshold (a phase change, the casters' command) can fall a period
+        // apart in f32 and f64; the force is compared away from such periods, and the periods
+        // themselves are counted.
+        let decided_apart: Vec<bool> = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .map(|(c, r)| c.phase != r.phase || c.caster != r.caster)
+            .collect();
+        let near_apart = |k: usize| {
+            decided_apart
+                .get(k.saturating_sub(RIDE_DECISION_SETTLE)..=k)
+                .is_some_and(|w| w.iter().any(|&d| d))
+        };
+        let (fw, host): (Vec<f64>, Vec<f64>) = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .enumerate()
+            .filter(|(k, _)| !near_apart(*k))
+            .map(|(_, (c, r))| (f64::from(c.base.force_n), r.force_n))
+            .unzip();
+        let cmp = trace::compare(&fw, &host)?;
+        let all_fw: Vec<f64> = rp
+            .commands
+            .iter()
+            .map(|c| f64::from(c.base.force_n))
+            .collect();
+        let all_host: Vec<f64> = ride_ref.iter().map(|r| r.force_n).collect();
+        let cmp_all = trace::compare(&all_fw, &all_host)?;
+        let phase_mismatches = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .filter(|(c, r)| c.phase != r.phase)
+            .count();
+        let caster_mismatches = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .filter(|(c, r)| c.caster != r.caster)
+            .count();
+        let mode_mismatches = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .filter(|(c, r)| c.base.supervisor != r.supervisor)
+            .count();
+        let platform_duty_error = rp
+            .commands
+            .iter()
+            .zip(&ride_ref)
+            .map(|(c, r)| (f64::from(c.platform_duty) - r.platform_duty).abs())
+            .fold(0.0, f64::max);
+        let nonfinite = rp
+            .commands
+            .iter()
+            .filter(|c| !c.base.force_n.is_finite() || !c.platform_duty.is_finite())
+            .count();
+        let ram = sizes.statics() + rp.step_stack;
+        let (median, max) = median_max(rp.counts.iter().copied());
+        let label = format!("{} {} ride", b.target, b.numeric);
+        if b.numeric == "f32" {
+            if cmp.max_rel_error > F32_TOLERANCE {
+                failures.push(format!(
+                    "{label}: max_rel_error {:.3e} > {F32_TOLERANCE}",
+                    cmp.max_rel_error
+                ));
+            }
+            if phase_mismatches + caster_mismatches > RIDE_DECISION_SLACK || mode_mismatches > 0 {
+                failures.push(format!(
+                    "{label}: the phase, caster command or supervisor mode differs from the host's in {phase_mismatches}, {caster_mismatches}, {mode_mismatches} periods (at most {RIDE_DECISION_SLACK} phase and caster periods allowed)"
+                ));
+            }
+        }
+        if nonfinite > 0 {
+            failures.push(format!("{label}: {nonfinite} non-finite commands"));
+        }
+        if !reach.panics.is_empty() {
+            failures.push(format!(
+                "{label}: panic machinery reachable from the step: {:?}",
+                reach.panics
+            ));
+        }
+        let budget = match (b.target, b.numeric) {
+            ("thumbv7em-none-eabihf", _) => Some(BUDGET_INSN_KM_M4F),
+            ("thumbv7m-none-eabi", "f32") => Some(BUDGET_INSN_NO_FPU),
+            _ => None,
+        };
+        if let Some(limit) = budget {
+            if max > limit {
+                budget_misses.push(format!(
+                    "{label}: {max} instructions in the worst step > {limit}"
+                ));
+            }
+            if ram > BUDGET_RAM {
+                budget_misses.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
+            }
+            if sizes.flash() > BUDGET_FLASH {
+                budget_misses.push(format!(
+                    "{label}: flash {} B > {BUDGET_FLASH} B",
+                    sizes.flash()
+                ));
+            }
+        }
+        // The worst step of each phase, as the host's loop ran it.
+        let mut per_phase = serde_json::Map::new();
+        for (code, name) in [
+            (0u8, "four_wheel"),
+            (1, "shifting_back"),
+            (2, "lift_off"),
+            (3, "balancing"),
+            (4, "landing"),
+        ] {
+            let (median, max) = median_max(
+                rp.counts
+                    .iter()
+                    .zip(&ride_ref)
+                    .filter(|(_, r)| r.phase == code)
+                    .map(|(&c, _)| c),
+            );
+            per_phase.insert(name.into(), json!({"median": median, "max": max}));
+        }
+        if !o.json {
+            eprintln!(
+                "{label:<40} rel err {:.2e}  insn med/max {median}/{max}  flash {} B  RAM {ram} B  phase mismatches {phase_mismatches}",
+                cmp.max_rel_error,
+                sizes.flash(),
+            );
+        }
+        ride_entries.push(json!({
+            "target": b.target,
+            "numeric": b.numeric,
+            "steps": ride_trace.len(),
+            "max_rel_error": cmp.max_rel_error,
+            "max_abs_error_n": cmp.max_abs_error_n,
+            "max_abs_error_n_all_periods": cmp_all.max_abs_error_n,
+            "periods_compared": fw.len(),
+            "peak_force_n": cmp.peak_ref_n,
+            "platform_duty_max_abs_error": platform_duty_error,
+            "phase_mismatches": phase_mismatches,
+            "caster_mismatches": caster_mismatches,
+            "supervisor_mode_mismatches": mode_mismatches,
+            "nonfinite_commands": nonfinite,
+            "insn_per_step_median": median,
+            "insn_per_step_max": max,
+            "insn_per_step_by_phase": per_phase,
+            "flash_bytes": sizes.flash(),
+            "ram_bytes": ram,
+            "statics_bytes": sizes.statics(),
+            "step_stack_bytes": rp.step_stack,
+            "init_stack_bytes": rp.init_stack,
+            "panic_reachable_from_step": !reach.panics.is_empty(),
+            "functions_reachable_from_step": reach.reachable.len(),
+        }));
+    }
     let report: Value = json!({
         "targets": entries,
+        "ride": {
+            "what": format!("the improved design under the stand-up transition and the supervisor (pil-ride): the host's f64 ride loop stands the simulated chair up from four wheels (its own sensors, 50 kg on cement, seed {SEED}), balances {RIDE_BALANCE_S} s and sits it down; the trace is replayed through each image and compared period by period (force, platform duty, caster command, phase, supervisor mode); budgets as the balance images': the Cortex-M4F's instructions, RAM and flash, and the FPU-less chip's on the Cortex-M3 in software f32"),
+            "decisions": format!("an f32 image may decide a phase or caster threshold in up to {RIDE_DECISION_SLACK} periods apart from the f64 host (rounding moves a crossing by a period); its force is compared except in the {RIDE_DECISION_SETTLE} periods after such a period (max_abs_error_n_all_periods includes them)"),
+            "targets": ride_entries,
+        },
         "closed_loop_balanced": all_balanced,
         "trace": {"steps": o.steps, "dt_s": 1e-3, "theta0_deg": THETA0_DEG, "sensors": "noisy", "seed": SEED,
                   "max_rel_error": "max over steps of |fw - f64| / max over steps of |f64| (relative to the trace's full scale)",

@@ -6,6 +6,8 @@ use upright_control::{BalanceController, ControlOutput, Measurement};
 use upright_estimation::CompensatedTilt;
 use upright_estimation::EncoderMount;
 use upright_firmware::calibrated::{self, loop_config};
+use upright_firmware::ride::{RideLoop, RideStep, StandReadings};
+use upright_firmware::transition::{CasterCommand, Handover, Phase, RideRequest};
 use upright_firmware::{
     ControlLoop, DesignLoop, DriveModel, EncoderReading, Reading, Readings, SafetySupervisor,
     StepOutput,
@@ -38,6 +40,34 @@ pub struct Record {
 }
 
 impl Record {
+    /// The record of period `k`'s readings `r` (the filter running every `kalman_every`
+    /// periods; `last_tilt` keeps the last tilt read, which the record repeats between them).
+    pub fn of(r: &Readings, k: u32, kalman_every: u32, last_tilt: &mut f32) -> Record {
+        if let Some(t) = r.tilt {
+            *last_tilt = t.value;
+        }
+        let gyro = r.gyro.unwrap_or_default();
+        let tilt = r.tilt.unwrap_or_default();
+        let enc = r.encoder.unwrap_or_default();
+        Record {
+            flags: u32::from(r.gyro.is_none())
+                | if r.encoder.is_none() { 0b100 } else { 0 }
+                | if r.tilt.is_none() { 0b1000 } else { 0 }
+                | if r.bus_voltage.is_none() { 0b1_0000 } else { 0 },
+            gyro_sequence: k,
+            gyro_rad_s: gyro.value,
+            tilt_sequence: if r.tilt.is_some() {
+                tilt.sequence
+            } else {
+                k / kalman_every
+            },
+            tilt_rad: *last_tilt,
+            position_counts: enc.position_counts,
+            velocity_counts_per_s: enc.velocity_counts_per_s,
+            bus_voltage_v: r.bus_voltage.map_or(0.0, |b| b.value),
+        }
+    }
+
     pub fn encode(&self) -> [u8; INPUT_LEN] {
         let mut b = [0u8; INPUT_LEN];
         let words: [[u8; 4]; 8] = [
@@ -330,29 +360,7 @@ impl Chair {
     pub fn read(&mut self) -> (Readings, Record) {
         let due = self.k % self.kalman_every == 0;
         let (r, _) = Readings::read_from(&mut self.board, due);
-        if let Some(t) = r.tilt {
-            self.last_tilt = t.value;
-        }
-        let gyro = r.gyro.unwrap_or_default();
-        let tilt = r.tilt.unwrap_or_default();
-        let enc = r.encoder.unwrap_or_default();
-        let record = Record {
-            flags: u32::from(r.gyro.is_none())
-                | if r.encoder.is_none() { 0b100 } else { 0 }
-                | if r.tilt.is_none() { 0b1000 } else { 0 }
-                | if r.bus_voltage.is_none() { 0b1_0000 } else { 0 },
-            gyro_sequence: self.k,
-            gyro_rad_s: gyro.value,
-            tilt_sequence: if r.tilt.is_some() {
-                tilt.sequence
-            } else {
-                self.k / self.kalman_every
-            },
-            tilt_rad: self.last_tilt,
-            position_counts: enc.position_counts,
-            velocity_counts_per_s: enc.velocity_counts_per_s,
-            bus_voltage_v: r.bus_voltage.map_or(0.0, |b| b.value),
-        };
+        let record = Record::of(&r, self.k, self.kalman_every, &mut self.last_tilt);
         self.k += 1;
         (r, record)
     }
@@ -471,6 +479,248 @@ pub fn compare(firmware: &[f64], reference: &[f64]) -> Result<Comparison, String
     }
     c.max_rel_error = c.max_abs_error_n / c.peak_ref_n;
     Ok(c)
+}
+
+// ---- The ride ----------------------------------------------------------------------------
+
+/// Bytes per ride sensor record (host → firmware).
+pub const RIDE_INPUT_LEN: usize = 40;
+/// Bytes per ride command record (firmware → host).
+pub const RIDE_OUTPUT_LEN: usize = 23;
+
+/// One period's ride record: the balance loop's, the stand-up mechanism's, the request.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RideRecord {
+    pub base: Record,
+    pub platform_m: f32,
+    /// Bit 0 platform not read, 1 casters loaded, 2 load switch not read, 3 lowered end,
+    /// 4 raised end; bits 8–9 the request (1 stand up, 2 sit down).
+    pub stand: u32,
+}
+
+impl RideRecord {
+    pub fn of(base: Record, stand: &StandReadings, request: RideRequest) -> Self {
+        let flags = u32::from(stand.platform_m.is_none())
+            | match stand.caster_loaded {
+                Some(true) => 0b10,
+                Some(false) => 0,
+                None => 0b100,
+            }
+            | if stand.caster_ends.0 { 0b1000 } else { 0 }
+            | if stand.caster_ends.1 { 0b1_0000 } else { 0 }
+            | match request {
+                RideRequest::None => 0,
+                RideRequest::StandUp => 1 << 8,
+                RideRequest::SitDown => 2 << 8,
+            };
+        RideRecord {
+            base,
+            platform_m: stand.platform_m.unwrap_or(0.0),
+            stand: flags,
+        }
+    }
+
+    pub fn encode(&self) -> [u8; RIDE_INPUT_LEN] {
+        let mut b = [0u8; RIDE_INPUT_LEN];
+        b[..INPUT_LEN].copy_from_slice(&self.base.encode());
+        b[32..36].copy_from_slice(&self.platform_m.to_le_bytes());
+        b[36..40].copy_from_slice(&self.stand.to_le_bytes());
+        b
+    }
+
+    /// What the firmware's `decode_ride` makes of it.
+    pub fn decoded(&self) -> (Readings, StandReadings, RideRequest) {
+        let f = self.stand;
+        (
+            self.base.readings(),
+            StandReadings {
+                platform_m: (f & 1 == 0).then_some(self.platform_m),
+                caster_loaded: (f & 0b100 == 0).then_some(f & 0b10 != 0),
+                caster_ends: (f & 0b1000 != 0, f & 0b1_0000 != 0),
+            },
+            match (f >> 8) & 0b11 {
+                1 => RideRequest::StandUp,
+                2 => RideRequest::SitDown,
+                _ => RideRequest::None,
+            },
+        )
+    }
+}
+
+/// One ride command record.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RideCommandRecord {
+    pub base: Command,
+    pub platform_duty: f32,
+    /// 0 hold, 1 raise, 2 lower.
+    pub caster: u8,
+    /// 0 four wheels, 1 shifting back, 2 lift-off, 3 balancing, 4 landing.
+    pub phase: u8,
+}
+
+impl RideCommandRecord {
+    pub fn decode_all(bytes: &[u8]) -> Result<Vec<Self>, String> {
+        if bytes.len() % RIDE_OUTPUT_LEN != 0 {
+            return Err(format!(
+                "firmware output is {} bytes, not a whole number of {RIDE_OUTPUT_LEN}-byte records",
+                bytes.len()
+            ));
+        }
+        Ok(bytes
+            .chunks_exact(RIDE_OUTPUT_LEN)
+            .map(|c| {
+                let mut base = [0u8; OUTPUT_LEN];
+                base.copy_from_slice(&c[..OUTPUT_LEN]);
+                RideCommandRecord {
+                    base: Command::decode(&base),
+                    platform_duty: f32::from_le_bytes([c[17], c[18], c[19], c[20]]),
+                    caster: c[21],
+                    phase: c[22],
+                }
+            })
+            .collect())
+    }
+}
+
+/// The codes of the ride command record.
+pub fn caster_code(c: CasterCommand) -> u8 {
+    match c {
+        CasterCommand::Hold => 0,
+        CasterCommand::Raise => 1,
+        CasterCommand::Lower => 2,
+    }
+}
+
+/// The codes of the ride command record.
+pub fn phase_code(p: Phase) -> u8 {
+    match p {
+        Phase::FourWheel => 0,
+        Phase::ShiftingBack => 1,
+        Phase::LiftOff => 2,
+        Phase::Balancing => 3,
+        Phase::Landing => 4,
+    }
+}
+
+/// The ride loop the firmware runs, in f64.
+pub type HostRideLoop =
+    RideLoop<f64, CompensatedTilt<f64>, UprightController<f64>, SafetySupervisor<f64>>;
+
+/// The same ride loop the firmware runs, in f64.
+pub fn host_ride_loop() -> Result<HostRideLoop, String> {
+    let config = calibrated::design_loop_config();
+    let filter = calibrated::upright_filter::<f64>().map_err(|e| e.to_string())?;
+    let drive = DriveModel::new(&calibrated::design_drive_params()).map_err(|e| e.to_string())?;
+    let transition = calibrated::ride_transition_config::<f64>();
+    let controller = Handover::new(
+        calibrated::upright_controller::<f64>(),
+        transition.hold_gains,
+    );
+    let balance = DesignLoop::new(&config, filter, controller, host_supervisor()?)
+        .map_err(|e| e.to_string())?
+        .with_drive(drive);
+    Ok(RideLoop::new(balance, transition, config.base.control_dt_s))
+}
+
+/// What the host's ride loop sent in one period.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HostRideOutput {
+    pub force_n: f64,
+    pub supervisor: u8,
+    pub platform_duty: f64,
+    pub caster: u8,
+    pub phase: u8,
+}
+
+impl From<&RideStep<f64>> for HostRideOutput {
+    fn from(o: &RideStep<f64>) -> Self {
+        HostRideOutput {
+            force_n: o.step.force,
+            supervisor: o.step.supervisor.code(),
+            platform_duty: o.ride.platform_duty,
+            caster: caster_code(o.ride.caster),
+            phase: phase_code(o.ride.phase),
+        }
+    }
+}
+
+/// A recorded ride: the host's f64 ride loop standing the simulated chair up from four wheels
+/// (the chair's own sensors, a 50 kg user on cement, seeded), balancing `balance_s` and sitting
+/// it down again, on the simulator's board; period by period its records and what it sent. It
+/// ends 1 s after the chair is back on four wheels, or at `max_s`.
+pub fn ride_flight(
+    balance_s: f64,
+    max_s: f64,
+    seed: u64,
+) -> Result<(Vec<RideRecord>, Vec<HostRideOutput>), String> {
+    use upright_sim::scenario::ControllerKind;
+    let config = upright_sim::Config::default();
+    let scenario =
+        upright_sim::ride::ride_scenario(ControllerKind::Upright, SensorKind::Chair, seed);
+    let chair = ChairScenario {
+        payload_kg: Some(50.0),
+        floor: Some(FloorPreset::Cement),
+        ..ChairScenario::default()
+    };
+    let (_, mut board) = upright_sim::ride::ride_board(&config, &scenario, &chair, max_s)
+        .map_err(|e| e.to_string())?;
+    let mut ride = host_ride_loop()?;
+    let every = calibrated::design_loop_config().base.kalman_every;
+    let dt = calibrated::design_loop_config().base.control_dt_s;
+    let steps = (max_s / dt).round() as u32;
+    let (mut trace, mut outputs) = (Vec::new(), Vec::new());
+    let mut last_tilt = 0.0f32;
+    let (mut asked, mut balancing_since, mut landed_since) = (false, None, None);
+    let mut was_landing = false;
+    for k in 0..steps {
+        let t = f64::from(k) * dt;
+        let phase = ride.transition().phase();
+        let request = match phase {
+            Phase::FourWheel if !asked && t >= 1.0 => {
+                asked = true;
+                RideRequest::StandUp
+            }
+            Phase::Balancing if t - *balancing_since.get_or_insert(t) >= balance_s => {
+                RideRequest::SitDown
+            }
+            _ => RideRequest::None,
+        };
+        let stand = StandReadings::read_from(&mut board);
+        let (readings, _) = Readings::read_from(&mut board, ride.filter_due());
+        let out = ride.step(&readings, &stand, request);
+        use upright_firmware::ride::StandBoard;
+        use upright_firmware::MotorDrive;
+        board.set_platform_duty(out.ride.platform_duty as f32);
+        board.set_casters(out.ride.caster);
+        let _ = board.set(out.step.duty);
+        board.advance(out.step.force);
+        trace.push(RideRecord::of(
+            Record::of(&readings, k, every, &mut last_tilt),
+            &stand,
+            request,
+        ));
+        outputs.push(HostRideOutput::from(&out));
+        if was_landing && out.ride.phase == Phase::FourWheel {
+            landed_since = Some(t);
+        }
+        was_landing = out.ride.phase == Phase::Landing;
+        if landed_since.is_some_and(|l| t - l >= 1.0) {
+            break;
+        }
+    }
+    Ok((trace, outputs))
+}
+
+/// The host's ride loop on the records decoded as the firmware decodes them.
+pub fn ride_reference(trace: &[RideRecord]) -> Result<Vec<HostRideOutput>, String> {
+    let mut ride = host_ride_loop()?;
+    Ok(trace
+        .iter()
+        .map(|r| {
+            let (readings, stand, request) = r.decoded();
+            HostRideOutput::from(&ride.step(&readings, &stand, request))
+        })
+        .collect())
 }
 
 #[cfg(test)]
@@ -624,6 +874,43 @@ mod tests {
             );
             assert!(peak_force > 10.0, "{}: the controller acted", v.name());
         }
+    }
+
+    /// The ride the PIL replays is a whole ride (every phase, back on four wheels), its
+    /// records carry what the host loop read (decoded as the firmware decodes them, the host
+    /// loop sends the same, period by period), and its force and platform duty stay bounded.
+    #[test]
+    fn the_ride_trace_is_a_whole_ride_and_replays_to_the_same_commands() {
+        let (trace, flown) = ride_flight(2.0, 40.0, 1).unwrap();
+        let phases: std::collections::BTreeSet<u8> = flown.iter().map(|o| o.phase).collect();
+        assert_eq!(phases.into_iter().collect::<Vec<_>>(), vec![0, 1, 2, 3, 4]);
+        assert_eq!(flown.last().unwrap().phase, 0, "ends on four wheels");
+        assert!(
+            trace.len() < 40_000,
+            "ended before the timeout: {}",
+            trace.len()
+        );
+        let replayed = ride_reference(&trace).unwrap();
+        assert_eq!(replayed, flown);
+        assert!(flown
+            .iter()
+            .all(|o| o.force_n.abs() <= 700.0 && o.platform_duty.abs() <= 1.0));
+        // The wire format round-trips the mechanism's readings and the request.
+        let r = RideRecord::of(
+            trace[0].base,
+            &StandReadings {
+                platform_m: Some(-0.125),
+                caster_loaded: None,
+                caster_ends: (true, false),
+            },
+            RideRequest::SitDown,
+        );
+        let b = r.encode();
+        assert_eq!(&b[32..36], &(-0.125f32).to_le_bytes());
+        let (_, s, q) = r.decoded();
+        assert_eq!(s.platform_m, Some(-0.125));
+        assert_eq!((s.caster_loaded, s.caster_ends), (None, (true, false)));
+        assert_eq!(q, RideRequest::SitDown);
     }
 
     /// The improved design's host loop balances the chair from −5° on motor-encoder counts

@@ -359,6 +359,11 @@ pub struct Transition<T> {
     loaded_for: T,
     reference: T,
     model: Option<IdentifiedBalance<T>>,
+    /// Where the identified model puts the platform to balance upright, and to land (both
+    /// within the travel), m: worked out once, at the identification (each is a tangent, a
+    /// library call of hundreds of instructions on a chip whose FPU is single precision).
+    home_m: T,
+    landing_m: T,
     /// Time in the present phase, s.
     in_phase: T,
     /// The landing reference's progress, rad.
@@ -397,6 +402,8 @@ impl<T: Real> Transition<T> {
             loaded_for: T::ZERO,
             reference: config.four_wheel_pitch_rad,
             model: None,
+            home_m: T::ZERO,
+            landing_m: T::ZERO,
             in_phase: T::ZERO,
             landing_reference: T::ZERO,
             caster_drive_s: T::ZERO,
@@ -575,6 +582,13 @@ impl<T: Real> Transition<T> {
                             }
                             Some(model) => {
                                 self.model = Some(model);
+                                self.home_m =
+                                    model.platform_for_pitch(T::ZERO).clamp_to(rear, front);
+                                self.landing_m = model
+                                    .platform_for_pitch(
+                                        c.four_wheel_pitch_rad - c.landing_margin_rad,
+                                    )
+                                    .clamp_to(rear, front);
                                 self.reference = model.balance_pitch(s);
                                 self.enter(Phase::LiftOff);
                             }
@@ -602,7 +616,7 @@ impl<T: Real> Transition<T> {
                     self.begin_landing();
                     return self.command(caster, platform);
                 };
-                let home = model.platform_for_pitch(T::ZERO).clamp_to(rear, front);
+                let home = self.home_m;
                 self.move_target(home, c.platform_speed_m_s);
                 self.reference = model.balance_pitch(s);
                 if let Some(p) = pitch {
@@ -638,9 +652,8 @@ impl<T: Real> Transition<T> {
                     // ahead of the axle at the four-wheel pitch: the chair leans forward with
                     // it, balanced (the reference is the balance pitch), but stops short of
                     // its casters.
-                    let s_land = model
-                        .platform_for_pitch(c.four_wheel_pitch_rad - c.landing_margin_rad)
-                        .clamp_to(rear, front);
+                    let s_land = self.landing_m;
+                    let balance = model.balance_pitch(s);
                     self.move_target(s_land, c.platform_speed_m_s);
                     let placed = (s - s_land).abs() <= c.platform_lag_limit_m
                         || self.target_speed == T::ZERO && self.target == s_land;
@@ -650,7 +663,7 @@ impl<T: Real> Transition<T> {
                         // takes a forward acceleration, so the chair rolls forward as it tips
                         // onto its casters, its centre of gravity ahead of the axle.
                         self.landing_reference = step_towards(
-                            self.landing_reference.max(model.balance_pitch(s)),
+                            self.landing_reference.max(balance),
                             aim,
                             c.landing_rate_rad_s * self.dt,
                         );
@@ -659,17 +672,16 @@ impl<T: Real> Transition<T> {
                         // balance controller cannot hold a lean past balance for long (it
                         // must accelerate to), so it lets go and the chair falls the last
                         // degree onto its casters with its wheels free.
-                        let past =
-                            pitch.is_some_and(|p| p >= model.balance_pitch(s) + c.tip_release_rad);
+                        let past = pitch.is_some_and(|p| p >= balance + c.tip_release_rad);
                         let forward = rate.is_some_and(|r| r > T::ZERO);
                         if past && forward {
                             self.tipping = true;
-                        } else if pitch.is_some_and(|p| p < model.balance_pitch(s)) {
+                        } else if pitch.is_some_and(|p| p < balance) {
                             // It did not go: take it again.
                             self.tipping = false;
                         }
                     } else {
-                        self.reference = model.balance_pitch(s);
+                        self.reference = balance;
                         self.landing_reference = self.reference;
                         if self.caster_drive_s > c.caster_timeout_s {
                             // The casters did not come down: land on them as they are.

@@ -228,18 +228,129 @@ impl_real!(
     f32,
     libm::sqrtf,
     libm::expf,
-    libm::sinf,
-    libm::cosf,
-    libm::sincosf,
-    libm::atan2f,
+    f32_trig::sin,
+    f32_trig::cos,
+    f32_trig::sin_cos,
+    f32_trig::atan2,
     libm::sinhf,
     libm::coshf,
     libm::powf
 );
 
+/// `f32`'s sine, cosine and arctangent: [`single`]'s on a chip whose FPU is single precision
+/// (the hard-float ABI), libm's everywhere else — on a chip with no FPU at all both are software
+/// and cost about the same, and libm's measured less stack there (736 bytes against 1,288 in
+/// the ride's step on the Cortex-M3); a host has double precision in hardware.
+#[cfg(all(target_os = "none", target_abi = "eabihf"))]
+use single as f32_trig;
+#[cfg(not(all(target_os = "none", target_abi = "eabihf")))]
+mod f32_trig {
+    pub use libm::atan2f as atan2;
+    pub use libm::cosf as cos;
+    pub use libm::sincosf as sin_cos;
+    pub use libm::sinf as sin;
+}
+
+/// Sine, cosine and arctangent in single precision *computed in single precision*: Cephes'
+/// `sinf`/`cosf` (a three-part Cody–Waite reduction by π/4, degree-7 and degree-8
+/// polynomials) and `atanf` (reduction to |t| ≤ tan π/8, a degree-9 odd polynomial), as Moshier
+/// published them. libm's `f32` functions are musl's, which compute in `f64` for correct
+/// rounding: on a chip whose FPU is single precision (the Cortex-M4F) every one of those
+/// operations is a software library call, and one `cosf` costs about a thousand instructions —
+/// a third of the control step's budget. These cost a few dozen and stay within 2 ulp of the
+/// correctly rounded result over the ranges the firmware uses (tested against `f64`); inputs
+/// they were not written for (beyond ±8192 rad, non-finite, a zero `x` in `atan2`) go to libm.
+#[cfg_attr(not(all(target_os = "none", target_abi = "eabihf")), allow(dead_code))]
+mod single {
+    const FOPI: f32 = 1.273_239_5; // 4/π
+    const DP1: f32 = 0.785_156_25;
+    const DP2: f32 = 2.418_756_5e-4;
+    const DP3: f32 = 3.774_895e-8;
+    const FRAC_PI_2: f32 = core::f32::consts::FRAC_PI_2;
+    const FRAC_PI_4: f32 = core::f32::consts::FRAC_PI_4;
+    const PI: f32 = core::f32::consts::PI;
+
+    // Out of line: inlined into a large caller on a chip without an FPU, its dozen live
+    // temporaries spill into the caller's frame (measured: 440 more bytes of stack in the
+    // ride's step on the Cortex-M3).
+    #[inline(never)]
+    pub fn sin_cos(x: f32) -> (f32, f32) {
+        if x.is_nan() || x.abs() > 8192.0 {
+            return libm::sincosf(x);
+        }
+        let ax = x.abs();
+        // The octant, rounded up to even: x = j·π/4 + r, |r| ≤ π/4, j = 2q.
+        #[allow(clippy::as_conversions, clippy::cast_possible_truncation)]
+        let mut j = (ax * FOPI) as i32;
+        j += j & 1;
+        #[allow(clippy::as_conversions, clippy::cast_precision_loss)]
+        let y = j as f32;
+        let r = ((ax - y * DP1) - y * DP2) - y * DP3;
+        let z = r * r;
+        let s = ((-1.951_529_6e-4 * z + 8.332_161e-3) * z - 1.666_665_5e-1) * z * r + r;
+        let c =
+            ((2.443_315_7e-5 * z - 1.388_731_6e-3) * z + 4.166_664_6e-2) * z * z - 0.5 * z + 1.0;
+        let (sin_ax, cos_ax) = match (j >> 1) & 3 {
+            0 => (s, c),
+            1 => (c, -s),
+            2 => (-s, -c),
+            _ => (-c, s),
+        };
+        (if x < 0.0 { -sin_ax } else { sin_ax }, cos_ax)
+    }
+
+    #[inline]
+    pub fn sin(x: f32) -> f32 {
+        sin_cos(x).0
+    }
+
+    #[inline]
+    pub fn cos(x: f32) -> f32 {
+        sin_cos(x).1
+    }
+
+    #[inline]
+    fn atan(x: f32) -> f32 {
+        let ax = x.abs();
+        let (y0, t) = if ax > 2.414_213_6 {
+            (FRAC_PI_2, -1.0 / ax)
+        } else if ax > 0.414_213_57 {
+            (FRAC_PI_4, (ax - 1.0) / (ax + 1.0))
+        } else {
+            (0.0, ax)
+        };
+        let z = t * t;
+        let a = (((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1)
+            * z
+            * t
+            + t
+            + y0;
+        if x < 0.0 {
+            -a
+        } else {
+            a
+        }
+    }
+
+    #[inline(never)]
+    pub fn atan2(y: f32, x: f32) -> f32 {
+        if !(x.is_finite() && y.is_finite()) || x == 0.0 {
+            return libm::atan2f(y, x);
+        }
+        let a = atan(y / x);
+        if x > 0.0 {
+            a
+        } else if y.is_sign_negative() {
+            a - PI
+        } else {
+            a + PI
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::Real;
+    use super::{single, Real};
 
     #[test]
     fn min_max_ignore_a_nan_other_and_clamp_maps_nan_low() {
@@ -250,6 +361,44 @@ mod tests {
         assert_eq!(Real::max(3.0f32, 2.0), 3.0);
         assert_eq!(f64::NAN.clamp_to(-1.0, 1.0), -1.0);
         assert_eq!(5.0f32.clamp_to(-1.0, 1.0), 1.0);
+    }
+
+    /// The single-precision functions against `f64`'s, over a sweep (every angle a chair
+    /// reaches and far beyond, ±66 rad; ratios across every quadrant and octant boundary):
+    /// within 2 ulp of the exact value (near a zero of the sine or cosine, within 2 ulp of 1/2:
+    /// the reduction's absolute error), and libm's answers at the edges.
+    #[test]
+    fn single_precision_functions_are_within_two_ulp() {
+        let ulp = |v: f64| f64::from(f32::EPSILON) * v.abs().max(0.5);
+        for k in -200_000..=200_000 {
+            let x = k as f32 * 3.3e-4;
+            let xd = f64::from(x);
+            let (s, c) = single::sin_cos(x);
+            for (got, want) in [(s, xd.sin()), (c, xd.cos())] {
+                let e = (f64::from(got) - want).abs();
+                assert!(e <= 2.0 * ulp(want), "x = {x}: {got} vs {want}");
+            }
+            assert_eq!((single::sin(x), single::cos(x)), (s, c));
+        }
+        for i in -300..=300 {
+            for j in -300..=300 {
+                let (y, x) = (i as f32 * 0.037, j as f32 * 0.041);
+                let got = single::atan2(y, x);
+                let want = f64::from(y).atan2(f64::from(x));
+                let e = (f64::from(got) - want).abs();
+                let bound = 2.0 * f64::from(f32::EPSILON) * want.abs();
+                assert!(e <= bound.max(1e-12), "atan2({y}, {x}) = {got}, not {want}");
+            }
+        }
+        assert!(Real::sin_cos(f32::NAN).0.is_nan());
+        assert!(Real::atan2(1.0f32, f32::NAN).is_nan());
+        assert_eq!(Real::atan2(0.0f32, 0.0), 0.0);
+        assert_eq!(Real::atan2(1.0f32, 0.0), core::f32::consts::FRAC_PI_2);
+        assert_eq!(Real::atan2(0.0f32, -1.0), core::f32::consts::PI);
+        assert!(
+            (Real::atan2(f32::INFINITY, f32::INFINITY) - core::f32::consts::FRAC_PI_4).abs() < 1e-7
+        );
+        assert_eq!(Real::sin_cos(1.0e6f32), libm::sincosf(1.0e6));
     }
 
     #[test]

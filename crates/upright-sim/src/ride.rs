@@ -297,6 +297,27 @@ pub fn max_user_kg(controller: crate::scenario::ControllerKind) -> f64 {
     }
 }
 
+/// The board a ride of up to `timeout_s` flies: `chair` with its stand-up mechanism fitted
+/// (whatever `chair.stand` says), at rest on four wheels, its platform seated and its casters
+/// lowered; and `scenario` as the ride runs it (starting at the four-wheel pitch). A
+/// processor-in-the-loop host records its rides on it.
+pub fn ride_board(
+    config: &Config,
+    scenario: &Scenario,
+    chair: &ChairScenario,
+    timeout_s: f64,
+) -> Result<(Scenario, SimBoard), SimError> {
+    let transition = transition_config(config, scenario.controller)?;
+    let mut chair = chair.clone();
+    chair.stand = true;
+    let mut scenario = scenario.clone();
+    scenario.theta0_rad = transition.four_wheel_pitch_rad;
+    scenario.duration_s = Some(timeout_s);
+    let mut board = chair_board(config, &scenario, &chair, &RunOptions::default())?;
+    place_on_four_wheels(&mut board);
+    Ok((scenario, board))
+}
+
 /// Runs a ride (module docs) with `scenario`'s controller, estimator and sensors on the chair
 /// of `chair` (its stand-up mechanism fitted whatever `chair.stand` says).
 pub fn run_ride(
@@ -306,13 +327,7 @@ pub fn run_ride(
     ride: &RideScenario,
 ) -> Result<RideReport, SimError> {
     let transition = transition_config(config, scenario.controller)?;
-    let mut chair = chair.clone();
-    chair.stand = true;
-    let mut scenario = scenario.clone();
-    scenario.theta0_rad = transition.four_wheel_pitch_rad;
-    scenario.duration_s = Some(ride.timeout_s);
-    let mut board = chair_board(config, &scenario, &chair, &RunOptions::default())?;
-    place_on_four_wheels(&mut board);
+    let (scenario, mut board) = ride_board(config, scenario, chair, ride.timeout_s)?;
     let hold = transition.hold_gains;
     let balance = control_loop_with(config, &scenario, &mut board, |c: AnyController| {
         Handover::new(c, hold)
