@@ -26,6 +26,25 @@
 //! platform position at which the casters unload measures it (one equation for the one unknown
 //! of a seated user at the seat's standard position, [`BalanceModel::identify`]).
 //!
+//! # Failing forward
+//!
+//! When the supervisor stops the drive while the chair is on two wheels (lift-off, balancing,
+//! landing), nothing balances it any more and it falls whichever way it leans: during the
+//! lift-off, whose reference turns back as the platform goes forward, it leans back, onto the
+//! anti-tip wheels. The transition makes the fall go forward, onto the casters. It enters
+//! [`Phase::Landing`], lowers the casters and holds the platform (its screw is self-locking;
+//! moving it would push on the frame). It also asks the ride loop for a wheel doublet in
+//! place of the stopped step's duty 0 ([`RideCommand::fail_forward_n`]):
+//! `fail_forward_force_n` backwards for `fail_forward_s`, which turns the frame forward, then
+//! as hard forwards. The pull ends early once the measured pitch rate is back to what it was,
+//! and the doublet ends on the casters. The doublet leaves the wheels about as fast as it
+//! found them, with the frame turned forward by about |K2| F T². Then duty 0: the windings
+//! brake the wheels and slow the fall. A single backward push would leave the chair rolling
+//! back, and braked wheels rolling back drag the frame back with them. The doublet is open
+//! loop and needs no sensor, so it serves whatever the stop's reason; with the motors gone it
+//! does nothing, and the chair falls as it leans. The chair is down when the load switch closes
+//! (or it rests at the casters' pitch), and the transition is on four wheels again.
+//!
 //! `no_std`, allocation-free and panic-free like the rest of the crate.
 
 use upright_control::{BalanceController, ControlOutput, Measurement};
