@@ -1,7 +1,7 @@
 //! The whole ride on one board: the stand-up transition beside the balance loop.
 //!
 //! [`RideLoop`] is [`DesignLoop`] with its controller wrapped in a
-//! [`Handover`](crate::transition::Handover) and the [`Transition`] state machine run before
+//! [`Handover`] and the [`Transition`] state machine run before
 //! it each period: the machine reads the stand-up mechanism's sensors ([`StandBoard`]) and the
 //! loop's own pitch estimate, sets the balance controller's reference pitch and authority, and
 //! drives the platform and the casters; then the balance loop's period runs as always
