@@ -58,6 +58,19 @@ pub fn run(config: &Config, args: StandupArgs) -> Result<()> {
         bail!("--balance-s: from 0 to 600 s, got {}", args.balance_s);
     }
     let scenario = upright_sim::ride::ride_scenario(args.controller, args.sensors, args.seed);
+    // The figure's title names the faults and whether the supervisor flew.
+    let faulted = (!args.fault.is_empty()).then(|| {
+        let names: Vec<String> = args.fault.iter().map(ToString::to_string).collect();
+        format!(
+            "; {} ({})",
+            names.join(", "),
+            if config.supervisor.enabled {
+                "supervised"
+            } else {
+                "no supervisor"
+            }
+        )
+    });
     let chair = ChairScenario {
         floor: Some(args.floor),
         payload_kg: Some(args.payload_kg),
@@ -77,10 +90,11 @@ pub fn run(config: &Config, args: StandupArgs) -> Result<()> {
     }
     if let Some(path) = &args.plot {
         let title = format!(
-            "{} with {} kg on {}: stand up, balance, sit down",
+            "{} with {} kg on {}: stand up, balance, sit down{}",
             args.controller.name(),
             args.payload_kg,
-            args.floor.name()
+            args.floor.name(),
+            faulted.as_deref().unwrap_or("")
         );
         upright_plot::ride::plot_ride(path, &title, &report)
             .map_err(|e| anyhow::anyhow!("--plot: {e}"))?;
