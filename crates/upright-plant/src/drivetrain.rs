@@ -121,6 +121,57 @@ pub struct Drivetrain<T> {
     /// relative to the body. `true` on the real chair; `false` reproduces the paper's "pure
     /// axle force" (docs/model.md §2), with which, under no slip, u = τ/r enters exactly as in Eq. 6–7.
     pub reaction_torque: bool,
+    /// The motors' spring-applied parking brakes.
+    pub parking_brake: ParkingBrake<T>,
+}
+
+/// The motors' spring-applied electromagnetic parking brakes, which every powered wheelchair
+/// has: their coils hold them released while the controller powers them, and springs apply
+/// them when it does not, so the chair stops when power is removed (ISO 7176-14's requirement).
+/// Between the wheel and the chair it is a friction torque opposing their relative rate,
+/// regularised near standstill so the integrator sees no discontinuity:
+/// `τ = −T · clamp(ω_rel / ω_slip, ±1)`. It only ever takes energy out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParkingBrake<T> {
+    /// Applied (`false`: released by its powered coil).
+    pub engaged: bool,
+    /// The holding torque at the wheels, both brakes together, N·m.
+    pub holding_torque_n_m: T,
+    /// The relative wheel rate below which the torque is proportional to it, rad/s.
+    pub slip_rad_s: T,
+}
+
+impl ParkingBrake<f64> {
+    /// 96 N·m at the wheels: 2 N·m at each motor shaft (a common size for wheelchair-motor
+    /// brakes) through the 1:24 gearbox. A 200 kg chair with its user on a 1:6 ramp (9.5°)
+    /// needs 47 N·m; 96 N·m holds it with a factor of two. The slip speed, 2 rad/s at the wheel,
+    /// keeps the regularised brake stable at the simulator's 1 ms step even on a sliding tyre
+    /// (the wheel's own inertia, 0.025 kg m², against 48 N·m·s/rad: h·c/J = 1.9, within RK4's
+    /// 2.8); above it the full torque acts.
+    pub const WHEELCHAIR: Self = Self {
+        engaged: false,
+        holding_torque_n_m: 96.0,
+        slip_rad_s: 2.0,
+    };
+}
+
+impl<T: Real> ParkingBrake<T> {
+    /// The same brake in another precision.
+    pub fn cast<U: Real>(&self) -> ParkingBrake<U> {
+        ParkingBrake {
+            engaged: self.engaged,
+            holding_torque_n_m: U::from_f64(self.holding_torque_n_m.to_f64()),
+            slip_rad_s: U::from_f64(self.slip_rad_s.to_f64()),
+        }
+    }
+
+    /// Its torque on the wheels at relative rate `wheel_rate`, N·m (0 when released).
+    pub fn torque(&self, wheel_rate: T) -> T {
+        if !self.engaged || !(self.slip_rad_s > T::ZERO) {
+            return T::ZERO;
+        }
+        -self.holding_torque_n_m * (wheel_rate / self.slip_rad_s).clamp_to(-T::ONE, T::ONE)
+    }
 }
 
 impl Drivetrain<f64> {
@@ -129,6 +180,7 @@ impl Drivetrain<f64> {
         motor: MotorParams::WHEELCHAIR_24V,
         battery: BatteryParams::LEAD_ACID_2X12V,
         reaction_torque: true,
+        parking_brake: ParkingBrake::WHEELCHAIR,
     };
 }
 
@@ -160,6 +212,7 @@ impl<T: Real> Drivetrain<T> {
             motor: self.motor.cast(),
             battery: self.battery.cast(),
             reaction_torque: self.reaction_torque,
+            parking_brake: self.parking_brake.cast(),
         }
     }
 
@@ -261,7 +314,8 @@ impl<T: Real> Drivetrain<T> {
             T::ONE / m.efficiency
         };
         DriveOutput {
-            wheel_torque: n * m.gear_ratio * m.torque_constant * i * eta,
+            wheel_torque: n * m.gear_ratio * m.torque_constant * i * eta
+                + self.parking_brake.torque(wheel_rate),
             motor_current: i,
             battery_current,
             bus_voltage,

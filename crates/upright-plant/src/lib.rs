@@ -52,7 +52,7 @@ mod stand_dynamics;
 mod state;
 
 pub use chair::{ChairOutput, ChairPlant, ChairState, Command, Disturbance, MIN_PHYSICAL_SUBSTEPS};
-pub use drivetrain::{BatteryParams, DriveOutput, Drivetrain, MotorParams};
+pub use drivetrain::{BatteryParams, DriveOutput, Drivetrain, MotorParams, ParkingBrake};
 pub use floor::{Burckhardt, Floor, FloorPreset, RoughnessSpec, Traction};
 pub use linear::{zoh, DiscreteLinear, LinearModel, LinearPlant};
 pub use nonlinear::{rk4_step, NonlinearModel, NonlinearPlant};

@@ -567,6 +567,13 @@ impl SimBoard {
                         d.motor.current_limit = 0.0;
                     }
                 }
+                // With no supply the parking brakes' coils let go and their springs apply them,
+                // once the armature has crossed its gap.
+                FaultKind::PowerOff if t >= f.onset_s + PARKING_BRAKE_APPLY_S => {
+                    if let Some(d) = plant.drivetrain_mut() {
+                        d.parking_brake.engaged = true;
+                    }
+                }
                 FaultKind::MotorStuck => command = Command::Duty(f.value_or_default()),
                 // Both low sides on: the windings are shorted through the bridge, which is
                 // the drive at duty 0 (current -ke ω / R: dynamic braking).
@@ -591,6 +598,11 @@ impl SimBoard {
         }
     }
 }
+
+/// How long a spring-applied brake takes to apply once its coil loses power, s: 30 ms, the
+/// armature's fall across its air gap (the engagement times of small spring-applied brakes
+/// are tens of milliseconds).
+pub const PARKING_BRAKE_APPLY_S: f64 = 0.03;
 
 impl RateGyro for SimBoard {
     type Error = BoardError;

@@ -339,6 +339,8 @@ pub fn drivetrain_from(c: &crate::config::DrivetrainConfig) -> Drivetrain<f64> {
             capacity_ah: c.battery_capacity_ah,
         },
         reaction_torque: c.reaction_torque,
+        // Released while the chair is powered; applied by the board when power is removed.
+        parking_brake: upright_plant::ParkingBrake::WHEELCHAIR,
     }
 }
 

@@ -275,7 +275,10 @@ fn the_battery_sags_to_empty_over_the_time_given() {
 
 #[test]
 fn power_off_fails_every_read_and_opens_the_motors() {
-    let (s, chair) = design(2.0);
+    // Nothing balances the chair, so it falls; the parking brakes, applied 30 ms after the
+    // supply goes, slow it (measured: down 1.6 s after the onset, against under 1.5 s with
+    // the wheels free), hence the longer run.
+    let (s, chair) = design(4.0);
     let (off, fell) = fly(&s, &with(&chair, &[&format!("power-off:{ONSET}")]));
     let k = onset_index(&off);
     for r in &off[k..] {
@@ -286,6 +289,40 @@ fn power_off_fails_every_read_and_opens_the_motors() {
         assert_eq!(r.motor_current_a, Some(0.0));
     }
     assert!(fell.is_some());
+}
+
+#[test]
+fn power_removed_applies_the_parking_brakes_once_their_armature_has_fallen() {
+    use upright_firmware::MotorDrive;
+    let (s, chair) = design(1.0);
+    let config = Config::default();
+    let mut board = upright_sim::scenario::chair_board(
+        &config,
+        &s,
+        &with(&chair, &[&format!("power-off:{}", ONSET * 0.5)]),
+        &RunOptions::default(),
+    )
+    .unwrap();
+    let dt = config.simulation.control_dt_s;
+    let applied_at = ONSET * 0.5 + upright_sim::board::PARKING_BRAKE_APPLY_S;
+    let mut applied = 0;
+    for k in 0..1000 {
+        let t = k as f64 * dt;
+        board.set(0).unwrap();
+        board.advance(0.0);
+        let engaged = board
+            .plant()
+            .chair()
+            .and_then(|c| c.drivetrain())
+            .is_some_and(|d| d.parking_brake.engaged);
+        // Released while powered, applied from 30 ms after the supply is removed (to the
+        // period: the board applies it in the first period that starts after).
+        if (t - applied_at).abs() > 1.5 * dt {
+            assert_eq!(engaged, t > applied_at, "t = {t}");
+        }
+        applied += usize::from(engaged);
+    }
+    assert!(applied > 400);
 }
 
 #[test]

@@ -55,13 +55,30 @@ fn the_quick_matrix_covers_every_fault_and_never_commands_a_non_finite_duty() {
     {
         assert_eq!(r.outcome, "recovered", "{r:?}");
     }
-    // The supervisor acts on a lost accelerometer: it lands the chair wherever it struck.
-    for r in one
-        .rows
-        .iter()
-        .filter(|r| r.fault == "accel-dropout" && r.supervised)
-    {
+    // The supervisor acts on a lost or saturated accelerometer (a reading at the rail is no
+    // measurement): it lands the chair wherever it struck.
+    for r in one.rows.iter().filter(|r| {
+        (r.fault == "accel-dropout" || r.fault == "accel-saturated") && r.supervised
+    }) {
         assert_eq!(r.outcome, "landed", "{r:?}");
         assert_eq!(r.supervisor_mode, "land");
     }
+    // A gyro lost, NaN or at its rail, stops the drive and the chair fails forward onto its
+    // casters, in every phase; bare, the same faults drop it.
+    let gyro_lost = |r: &&upright_studies::faults::FaultRow| {
+        r.fault == "gyro-nan" || r.fault == "gyro-saturated"
+    };
+    for r in one.rows.iter().filter(gyro_lost).filter(|r| r.supervised) {
+        assert_eq!(r.outcome, "stopped", "{r:?}");
+        let v = r.touchdown_m_s.expect("it came down on its casters");
+        assert!(v <= upright_sim::ride::MAX_TOUCHDOWN_M_S, "{r:?}");
+    }
+    assert!(
+        one.rows
+            .iter()
+            .filter(gyro_lost)
+            .filter(|r| !r.supervised && r.outcome == "fell")
+            .count()
+            >= 2
+    );
 }
