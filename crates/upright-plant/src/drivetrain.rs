@@ -167,7 +167,11 @@ impl<T: Real> ParkingBrake<T> {
 
     /// Its torque on the wheels at relative rate `wheel_rate`, N·m (0 when released).
     pub fn torque(&self, wheel_rate: T) -> T {
-        if !self.engaged || !(self.slip_rad_s > T::ZERO) {
+        let slips = matches!(
+            self.slip_rad_s.partial_cmp(&T::ZERO),
+            Some(core::cmp::Ordering::Greater)
+        );
+        if !self.engaged || !slips {
             return T::ZERO;
         }
         -self.holding_torque_n_m * (wheel_rate / self.slip_rad_s).clamp_to(-T::ONE, T::ONE)
