@@ -57,9 +57,11 @@ fn the_quick_matrix_covers_every_fault_and_never_commands_a_non_finite_duty() {
     }
     // The supervisor acts on a lost or saturated accelerometer (a reading at the rail is no
     // measurement): it lands the chair wherever it struck.
-    for r in one.rows.iter().filter(|r| {
-        (r.fault == "accel-dropout" || r.fault == "accel-saturated") && r.supervised
-    }) {
+    for r in one
+        .rows
+        .iter()
+        .filter(|r| (r.fault == "accel-dropout" || r.fault == "accel-saturated") && r.supervised)
+    {
         assert_eq!(r.outcome, "landed", "{r:?}");
         assert_eq!(r.supervisor_mode, "land");
     }
