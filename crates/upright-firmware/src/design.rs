@@ -180,10 +180,16 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>>
     /// implausible), or the linear duty without a drive model. Never panics; a non-finite
     /// force is duty 0.
     pub fn duty_for(&self, force: T, bus_voltage: Option<T>) -> i16 {
+        self.duty_for_at(force, self.last_wheel_rate.unwrap_or(T::ZERO), bus_voltage)
+    }
+
+    /// [`duty_for`](Self::duty_for) at a wheel rate relative to the chair given by the caller,
+    /// rad/s: for when the encoder's last speed cannot be trusted.
+    pub fn duty_for_at(&self, force: T, wheel_rate: T, bus_voltage: Option<T>) -> i16 {
         match &self.drive {
             Some(d) => d.duty_command(
                 force,
-                self.last_wheel_rate.unwrap_or(T::ZERO),
+                wheel_rate,
                 d.bus_or_nominal(bus_voltage),
                 crate::DUTY_FULL_SCALE,
             ),

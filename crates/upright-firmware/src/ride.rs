@@ -151,7 +151,15 @@ impl<T: Real, F: TiltEstimator<T>, C: BalanceController<T>, S: Supervisor<T>> Ri
             // Failing forward (the transition's docs): the stopped step's duty 0 gives way to
             // the fail-forward's for this period.
             let bus = readings.bus_voltage.map(|r| T::from_f32(r.value));
-            step.duty = self.balance.duty_for(force, bus);
+            step.duty = match step.supervisor {
+                // The encoder is what failed, so its last speed is stale; the motor turns with
+                // the frame's pitch over a wheel that has barely begun to roll: the wheel's rate
+                // relative to the chair is about minus the pitch rate.
+                crate::Mode::Stop(crate::Reason::Encoder(_)) if step.fault.is_none() => self
+                    .balance
+                    .duty_for_at(force, -step.measurement.theta_dot, bus),
+                _ => self.balance.duty_for(force, bus),
+            };
             step.force = force;
         }
         // What the supervisor asks for reaches the transition next period: a landing, or (on
