@@ -30,6 +30,7 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command as Cmd, Stdio};
 use trace::{Command, Record, Variant, OUTPUT_LEN};
+use upright_firmware::transition::Phase;
 
 const F32_TOLERANCE: f64 = 1e-3;
 const BUDGET_INSN_KM_M4F: u64 = 3000;
@@ -487,6 +488,34 @@ fn main() {
     }
 }
 
+/// The instruction budget a build is judged by, if any: the Cortex-M4F's 3,000 and the
+/// FPU-less chip's 30,000 (the Cortex-M3 in software f32); the Q16.48 images are not judged.
+fn budget_of(b: &Build) -> Option<u64> {
+    match (b.target, b.numeric) {
+        ("thumbv7em-none-eabihf", _) => Some(BUDGET_INSN_KM_M4F),
+        ("thumbv7m-none-eabi", "f32") => Some(BUDGET_INSN_NO_FPU),
+        _ => None,
+    }
+}
+
+/// The budgets an image of `label` misses: instructions in its worst step (if `insn` is
+/// judged), RAM and flash.
+fn misses(label: &str, max: u64, insn: Option<u64>, ram: u64, flash: u64) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(limit) = insn.filter(|&l| max > l) {
+        out.push(format!(
+            "{label}: {max} instructions in the worst step > {limit}"
+        ));
+    }
+    if ram > BUDGET_RAM {
+        out.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
+    }
+    if flash > BUDGET_FLASH {
+        out.push(format!("{label}: flash {flash} B > {BUDGET_FLASH} B"));
+    }
+    out
+}
+
 /// Runs the PIL test; returns its JSON report and whether `--check` passes.
 fn pil(o: &Options) -> Result<(Value, bool), String> {
     let plugin = build_plugin()?;
@@ -561,37 +590,12 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
             if !cl.balanced {
                 failures.push(format!("{label}: closed loop did not balance"));
             }
-            if b.target == "thumbv7m-none-eabi" && b.numeric == "f32" {
-                if max > BUDGET_INSN_NO_FPU {
-                    budget_misses.push(format!(
-                        "{label}: {max} instructions in the worst step > {BUDGET_INSN_NO_FPU} (the FPU-less chip's 1 ms)"
-                    ));
-                }
-                if ram > BUDGET_RAM {
-                    budget_misses.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
-                }
-                if sizes.flash() > BUDGET_FLASH {
-                    budget_misses.push(format!(
-                        "{label}: flash {} B > {BUDGET_FLASH} B",
-                        sizes.flash()
-                    ));
-                }
-            }
-            if b.target == "thumbv7em-none-eabihf" {
-                if v == Variant::Type2Km && max > BUDGET_INSN_KM_M4F {
-                    budget_misses.push(format!(
-                        "{label}: {max} instructions in the worst step > {BUDGET_INSN_KM_M4F}"
-                    ));
-                }
-                if ram > BUDGET_RAM {
-                    budget_misses.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
-                }
-                if sizes.flash() > BUDGET_FLASH {
-                    budget_misses.push(format!(
-                        "{label}: flash {} B > {BUDGET_FLASH} B",
-                        sizes.flash()
-                    ));
-                }
+            if let Some(insn) = budget_of(b) {
+                // The Cortex-M4F's instruction budget is the type-2 KM step's; the FPU-less
+                // chip's is every controller's.
+                let judged =
+                    (b.target != "thumbv7em-none-eabihf" || v == Variant::Type2Km).then_some(insn);
+                budget_misses.extend(misses(&label, max, judged, ram, sizes.flash()));
             }
             entries.push(json!({
                 "target": b.target,
@@ -744,36 +748,19 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
                 reach.panics
             ));
         }
-        let budget = match (b.target, b.numeric) {
-            ("thumbv7em-none-eabihf", _) => Some(BUDGET_INSN_KM_M4F),
-            ("thumbv7m-none-eabi", "f32") => Some(BUDGET_INSN_NO_FPU),
-            _ => None,
-        };
-        if let Some(limit) = budget {
-            if max > limit {
-                budget_misses.push(format!(
-                    "{label}: {max} instructions in the worst step > {limit}"
-                ));
-            }
-            if ram > BUDGET_RAM {
-                budget_misses.push(format!("{label}: RAM {ram} B > {BUDGET_RAM} B"));
-            }
-            if sizes.flash() > BUDGET_FLASH {
-                budget_misses.push(format!(
-                    "{label}: flash {} B > {BUDGET_FLASH} B",
-                    sizes.flash()
-                ));
-            }
+        if let Some(insn) = budget_of(b) {
+            budget_misses.extend(misses(&label, max, Some(insn), ram, sizes.flash()));
         }
         // The worst step of each phase, as the host's loop ran it.
         let mut per_phase = serde_json::Map::new();
-        for (code, name) in [
-            (0u8, "four_wheel"),
-            (1, "shifting_back"),
-            (2, "lift_off"),
-            (3, "balancing"),
-            (4, "landing"),
+        for phase in [
+            Phase::FourWheel,
+            Phase::ShiftingBack,
+            Phase::LiftOff,
+            Phase::Balancing,
+            Phase::Landing,
         ] {
+            let code = trace::phase_code(phase);
             let (median, max) = median_max(
                 rp.counts
                     .iter()
@@ -781,7 +768,7 @@ fn pil(o: &Options) -> Result<(Value, bool), String> {
                     .filter(|(_, r)| r.phase == code)
                     .map(|(&c, _)| c),
             );
-            per_phase.insert(name.into(), json!({"median": median, "max": max}));
+            per_phase.insert(phase.name().into(), json!({"median": median, "max": max}));
         }
         if !o.json {
             eprintln!(

@@ -533,15 +533,7 @@ impl<T: Real> Transition<T> {
             if let Some(p) = pitch {
                 self.reference = p;
             }
-            let resting = inputs.caster_ends.0
-                && pitch.is_some_and(|p| p >= c.four_wheel_pitch_rad - c.rest_tolerance_rad)
-                && rate.is_some_and(|r| r.abs() <= c.still_rate_rad_s);
-            self.resting_for = if resting {
-                self.resting_for + self.dt
-            } else {
-                T::ZERO
-            };
-            if self.loaded_for >= c.switch_debounce_s || self.resting_for >= c.rest_time_s {
+            if self.on_casters(inputs, pitch, rate) {
                 self.failing = false;
                 self.touched_down = true;
                 self.enter(Phase::FourWheel);
@@ -719,19 +711,7 @@ impl<T: Real> Transition<T> {
                         step_towards(self.landing_reference, aim, c.landing_rate_rad_s * self.dt);
                     self.reference = self.landing_reference;
                 }
-                // On the casters: the switch says so, or (a light chair whose casters carry
-                // less than the switch's threshold) the frame rests at the casters' pitch.
-                let resting = inputs.caster_ends.0
-                    && pitch.is_some_and(|p| p >= c.four_wheel_pitch_rad - c.rest_tolerance_rad)
-                    && rate.is_some_and(|r| r.abs() <= c.still_rate_rad_s);
-                self.resting_for = if resting {
-                    self.resting_for + self.dt
-                } else {
-                    T::ZERO
-                };
-                if self.phase == Phase::Landing
-                    && (self.loaded_for >= c.switch_debounce_s || self.resting_for >= c.rest_time_s)
-                {
+                if self.on_casters(inputs, pitch, rate) && self.phase == Phase::Landing {
                     // Touched down, rolling forward with the centre of gravity ahead of the
                     // axle: the balance controller lets go quickly (pushing on towards a lean
                     // the casters stop would only wind it up), holding the pitch they give;
@@ -747,6 +727,22 @@ impl<T: Real> Transition<T> {
             }
         }
         self.finish(inputs, caster, platform)
+    }
+
+    /// Whether the chair is down on its casters, counting this period: the load switch says so
+    /// (debounced), or (a light chair whose casters carry less than the switch's threshold) the
+    /// frame has rested at the casters' pitch, still, with the casters lowered.
+    fn on_casters(&mut self, inputs: &RideInputs<T>, pitch: Option<T>, rate: Option<T>) -> bool {
+        let c = &self.config;
+        let resting = inputs.caster_ends.0
+            && pitch.is_some_and(|p| p >= c.four_wheel_pitch_rad - c.rest_tolerance_rad)
+            && rate.is_some_and(|r| r.abs() <= c.still_rate_rad_s);
+        self.resting_for = if resting {
+            self.resting_for + self.dt
+        } else {
+            T::ZERO
+        };
+        self.loaded_for >= c.switch_debounce_s || self.resting_for >= c.rest_time_s
     }
 
     fn finish(
